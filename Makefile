@@ -1,0 +1,31 @@
+# OrbitDeck: `make run` starts the dashboard, `make test` runs the test suite.
+# Both create the virtual environment .venv on first use and install the pinned packages.
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+
+.PHONY: setup run test bench report clean
+
+$(STAMP): backend/pyproject.toml
+	$(PY) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e "backend[test]"
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+run: $(STAMP)
+	$(BIN)/orbitdeck serve --host 127.0.0.1 --port 8000
+
+test: $(STAMP)
+	$(BIN)/python -m pytest -q tests
+
+bench: $(STAMP)
+	$(BIN)/python benchmarks/run_all.py
+
+report: $(STAMP)
+	$(BIN)/orbitdeck report all
+
+clean:
+	rm -rf $(VENV)

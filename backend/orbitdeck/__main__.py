@@ -1,0 +1,3 @@
+from orbitdeck.cli import main
+
+raise SystemExit(main())

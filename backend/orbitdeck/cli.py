@@ -1,0 +1,118 @@
+"""The ``orbitdeck`` command: run, presets, serve, report."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from orbitdeck.jobs.specs import SpecError, parse_spec
+
+
+def _print_progress(fraction: float, message: str = "") -> None:
+    sys.stderr.write(f"\r{100 * fraction:5.1f}% {message[:60]:<60}")
+    sys.stderr.flush()
+
+
+def _cmd_run(args) -> int:
+    from orbitdeck.jobs.presets import load_preset
+    from orbitdeck.jobs.runner import run_job
+
+    try:
+        if args.preset:
+            spec = load_preset(args.preset)
+        elif args.spec:
+            spec = json.loads(Path(args.spec).read_text())
+        else:
+            print("orbitdeck run: give SPEC.json or --preset NAME", file=sys.stderr)
+            return 2
+        for override in args.set or []:
+            path, _, value = override.partition("=")
+            _set_path(spec, path, json.loads(value))
+        model = parse_spec(spec)
+    except SpecError as exc:
+        print("invalid spec:", file=sys.stderr)
+        for e in exc.errors:
+            print(f"  {e['loc']}: {e['msg']} (got {e['value']!r})", file=sys.stderr)
+        return 2
+    except (KeyError, FileNotFoundError, json.JSONDecodeError) as exc:
+        print(f"orbitdeck run: {exc}", file=sys.stderr)
+        return 2
+    result = run_job(model, progress=None if args.quiet else _print_progress)
+    if not args.quiet:
+        sys.stderr.write("\n")
+    out = Path(args.out) if args.out else None
+    text = json.dumps(result)
+    if out:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text)
+        print(f"{result['status']}; wrote {out} ({len(text) / 1e6:.1f} MB, {result['stats'].get('wall_s', 0):.2f} s)")
+    else:
+        print(text)
+    return 0
+
+
+def _set_path(spec: dict, path: str, value) -> None:
+    keys = path.split(".")
+    node = spec
+    for k in keys[:-1]:
+        node = node.setdefault(k, {})
+    node[keys[-1]] = value
+
+
+def _cmd_presets(args) -> int:
+    from orbitdeck.jobs.presets import list_presets
+
+    for p in list_presets():
+        print(f"{p['name']:<48} {p['kind']:<10} {p.get('title', '')}")
+    return 0
+
+
+def _cmd_serve(args) -> int:
+    import uvicorn
+
+    uvicorn.run("orbitdeck.api.app:create_app", factory=True, host=args.host, port=args.port)
+    return 0
+
+
+def _cmd_report(args) -> int:
+    from orbitdeck.reports import generate_report
+
+    path = generate_report(args.name, Path(args.out_dir), quick=args.quick)
+    print(f"wrote {path}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="orbitdeck", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("run", help="run a job spec (JSON file or preset)")
+    p.add_argument("spec", nargs="?", help="job spec JSON file")
+    p.add_argument("--preset", help="run a preset from data/presets by name")
+    p.add_argument("--out", help="write the result JSON here (default: stdout)")
+    p.add_argument("--set", action="append", metavar="PATH=JSON", help="override a spec field, e.g. duration_days=1")
+    p.add_argument("--quiet", action="store_true")
+    p.set_defaults(func=_cmd_run)
+
+    p = sub.add_parser("presets", help="list the ready specs in data/presets")
+    p.set_defaults(func=_cmd_presets)
+
+    p = sub.add_parser("serve", help="start the dashboard and REST API")
+    p.add_argument("--host", default="127.0.0.1")
+    p.add_argument("--port", type=int, default=8000)
+    p.set_defaults(func=_cmd_serve)
+
+    p = sub.add_parser("report", help="generate a reproduction report (thesis-dynamics, formation, control, all)")
+    p.add_argument("name")
+    p.add_argument("--out-dir", default="reports/out")
+    p.add_argument("--quick", action="store_true", help="short versions of the long runs")
+    p.set_defaults(func=_cmd_report)
+
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

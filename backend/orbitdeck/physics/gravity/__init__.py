@@ -1,0 +1,1 @@
+"""Lunar spherical-harmonic gravity: field files, coefficient-space derivatives, compiled kernels."""
