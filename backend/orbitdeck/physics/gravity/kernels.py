@@ -1,0 +1,213 @@
+"""Compiled gravity kernels: potential, acceleration and gravity gradient of a normalized field.
+
+Validated in tests/physics/test_gravity.py against: −μr/r³ for the central term, the analytic
+J2 and C22 accelerations, central finite differences of the potential (acceleration) and of
+the acceleration (gradient), at random points and over the poles.
+"""
+
+from __future__ import annotations
+
+from math import sqrt
+
+import numba as nb
+import numpy as np
+from numba import types
+
+from orbitdeck.physics.gravity import coefficients as co
+from orbitdeck.physics.gravity.field import GravityField
+
+# The packed array ``grav`` has 8 columns and three blocks of ``size`` rows, one row per
+# (n, m) in order-major flat order up to degree N+2, so that the acceleration (the hot path)
+# reads exactly one 64-byte row per harmonic:
+#   block 0: a_nm, b_nm (column recursion), C'S' of ∂x, ∂y, ∂z
+#   block 1: C'S' of ∂xx, ∂xy, ∂xz, ∂yy
+#   block 2: C'S' of ∂yz, ∂zz, C'S' of the potential, sectoral c_m, order offset / N+2
+COL_A, COL_B, COL_ACC = 0, 1, 2
+COL_U = 4          # in block 2
+COL_C = 6          # in block 2, at the row of (m, m)
+COL_OFFSET = 7     # in block 2: row m holds the flat index where order m starts; row size-1 holds N+2
+_GRADIENT_SETS = np.array([8, 10, 12, 14, 16, 18])  # xx, xy, xz, yy (block 1), yz, zz (block 2)
+
+f8 = types.float64
+v3 = types.float64[::1]
+grav_t = types.float64[:, ::1]
+
+
+def pack_field(field: GravityField) -> np.ndarray:
+    """All coefficient sets of ``field`` in one C-contiguous array (layout above)."""
+    N = field.max_degree
+    R = field.radius_km
+    ne = N + 2
+    size = (ne + 1) * (ne + 2) // 2
+    grav = np.zeros((3 * size, 8))
+    b0, b1, b2 = grav[:size], grav[size : 2 * size], grav[2 * size :]
+    for n in range(ne + 1):
+        for m in range(n + 1):
+            k = co.order_major_index(n, m, ne)
+            if n >= m + 2:
+                b0[k, COL_A] = sqrt((2 * n + 1) * (2 * n - 1) / ((n - m) * (n + m)))
+                b0[k, COL_B] = sqrt((2 * n + 1) * (n + m - 1) * (n - m - 1) / ((n - m) * (n + m) * (2 * n - 3)))
+            elif n == m + 1:
+                b0[k, COL_A] = sqrt(2 * m + 3)
+            if n == m and m >= 1:
+                b2[k, COL_C] = sqrt(3.0) if m == 1 else sqrt((2 * m + 1) / (2 * m))
+    for m in range(ne + 1):
+        b2[m, COL_OFFSET] = co.order_major_index(m, m, ne)
+    b2[size - 1, COL_OFFSET] = ne
+    K = co.potential_coefficients(field.C, field.S)
+    b2[:, COL_U], b2[:, COL_U + 1] = co.flatten(K, ne)
+    Kx, Ky, Kz = co.d_dx(K, R), co.d_dy(K, R), co.d_dz(K, R)
+    for j, Kd in enumerate((Kx, Ky, Kz)):
+        b0[:, COL_ACC + 2 * j], b0[:, COL_ACC + 2 * j + 1] = co.flatten(Kd, ne)
+    second = (co.d_dx(Kx, R), co.d_dy(Kx, R), co.d_dz(Kx, R), co.d_dy(Ky, R), co.d_dz(Ky, R), co.d_dz(Kz, R))
+    for j, Kd in enumerate(second):
+        block, col = (b1, 2 * j) if j < 4 else (b2, 2 * (j - 4))
+        block[:, col], block[:, col + 1] = co.flatten(Kd, ne)
+    return grav
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _sectoral_step(grav, size, m, rho, x, y, vmm, wmm):
+    c = grav[2 * size + int(grav[2 * size + m, COL_OFFSET]), COL_C] * rho
+    return c * (x * vmm - y * wmm), c * (x * wmm + y * vmm)
+
+
+@nb.njit(cache=True, nogil=True, inline="always")
+def _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2):
+    """Column recursion V̄nm = a_nm (zR/r²) V̄n-1,m − b_nm (R/r)² V̄n-2,m (same for W̄)."""
+    a = grav[k, COL_A] * zr
+    if n == m + 1:
+        return a * v1, a * w1
+    b = grav[k, COL_B] * rr
+    return a * v1 - b * v2, a * w1 - b * w2
+
+
+@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, types.int64[::1], types.float64[::1]),
+         cache=True, nogil=True)
+def _harmonic_sums(r, grav, ne, me, mu, R, sets, out):
+    """out[j] = (μ/R) Σ_{n<=ne, m<=me} (C'_j V̄nm + S'_j W̄nm); set j's C' is at global column
+    sets[j] = 8·block + column (S' in the next column)."""
+    size = grav.shape[0] // 3
+    x, y, z = r[0], r[1], r[2]
+    r2 = x * x + y * y + z * z
+    rho = R / r2
+    zr = z * rho
+    rr = R * rho
+    nsets = sets.shape[0]
+    for j in range(nsets):
+        out[j] = 0.0
+    vmm = R / sqrt(r2)
+    wmm = 0.0
+    for m in range(me + 1):
+        if m > 0:
+            vmm, wmm = _sectoral_step(grav, size, m, rho, x, y, vmm, wmm)
+        v1, w1, v2, w2 = vmm, wmm, 0.0, 0.0
+        k0 = int(grav[2 * size + m, COL_OFFSET])
+        for n in range(m, ne + 1):
+            k = k0 + n - m
+            if n == m:
+                v, w = vmm, wmm
+            else:
+                v, w = _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2)
+                v2, w2, v1, w1 = v1, w1, v, w
+            for j in range(nsets):
+                row = (sets[j] // 8) * size + k
+                col = sets[j] % 8
+                out[j] += grav[row, col] * v + grav[row, col + 1] * w
+    s = mu / R
+    for j in range(nsets):
+        out[j] *= s
+
+
+@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True)
+def _acceleration_sums(r, grav, ne, me, mu, R, out3):
+    """The three acceleration expansions, unrolled (the propagator's hot path)."""
+    size = grav.shape[0] // 3
+    x, y, z = r[0], r[1], r[2]
+    r2 = x * x + y * y + z * z
+    rho = R / r2
+    zr = z * rho
+    rr = R * rho
+    ax = ay = az = 0.0
+    vmm = R / sqrt(r2)
+    wmm = 0.0
+    for m in range(me + 1):
+        if m > 0:
+            vmm, wmm = _sectoral_step(grav, size, m, rho, x, y, vmm, wmm)
+        v1, w1, v2, w2 = vmm, wmm, 0.0, 0.0
+        k0 = int(grav[2 * size + m, COL_OFFSET])
+        for n in range(m, ne + 1):
+            k = k0 + n - m
+            if n == m:
+                v, w = vmm, wmm
+            else:
+                v, w = _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2)
+                v2, w2, v1, w1 = v1, w1, v, w
+            g = grav[k]
+            ax += g[COL_ACC] * v + g[COL_ACC + 1] * w
+            ay += g[COL_ACC + 2] * v + g[COL_ACC + 3] * w
+            az += g[COL_ACC + 4] * v + g[COL_ACC + 5] * w
+    s = mu / R
+    out3[0] = ax * s
+    out3[1] = ay * s
+    out3[2] = az * s
+
+
+@nb.njit(f8(v3, grav_t, types.int64, types.int64, f8, f8), cache=True, nogil=True)
+def gravity_potential(r, grav, nmax, mmax, mu, R):
+    out = np.empty(1)
+    _harmonic_sums(r, grav, nmax, mmax, mu, R, np.array([16 + COL_U]), out)
+    return out[0]
+
+
+@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True)
+def gravity_acceleration(r, grav, nmax, mmax, mu, R, out3):
+    """∇U (thesis eq 3.70) for a field truncated to nmax x mmax, km/s²."""
+    _acceleration_sums(r, grav, nmax + 1, min(mmax + 1, nmax + 1), mu, R, out3)
+
+
+@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3, types.float64[:, ::1]),
+         cache=True, nogil=True)
+def gravity_acceleration_gradient(r, grav, nmax, mmax, mu, R, a3, G33):
+    """∇U and the gravity gradient ∂²U/∂r² (symmetric 3x3), for the controllers' costates."""
+    _acceleration_sums(r, grav, nmax + 1, min(mmax + 1, nmax + 1), mu, R, a3)
+    g = np.empty(6)
+    _harmonic_sums(r, grav, nmax + 2, min(mmax + 2, nmax + 2), mu, R, _GRADIENT_SETS.copy(), g)
+    G33[0, 0] = g[0]
+    G33[0, 1] = G33[1, 0] = g[1]
+    G33[0, 2] = G33[2, 0] = g[2]
+    G33[1, 1] = g[3]
+    G33[1, 2] = G33[2, 1] = g[4]
+    G33[2, 2] = g[5]
+
+
+class GravityKernel:
+    """A field truncated to ``degree`` x ``order``, packed for the compiled kernels."""
+
+    def __init__(self, field: GravityField, degree: int | None = None, order: int | None = None):
+        degree = field.max_degree if degree is None else degree
+        order = degree if order is None else order
+        self.field = field.truncated(degree, order)
+        self.degree, self.order = degree, order
+        self.mu, self.radius_km = field.mu_km3_s2, field.radius_km
+        self.grav = pack_field(self.field)
+
+    def pack(self):
+        return self.grav, self.degree, self.order, self.mu, self.radius_km
+
+    def potential(self, r) -> float:
+        return gravity_potential(np.ascontiguousarray(r, dtype=float), self.grav, self.degree, self.order,
+                                 self.mu, self.radius_km)
+
+    def acceleration(self, r) -> np.ndarray:
+        out = np.empty(3)
+        gravity_acceleration(np.ascontiguousarray(r, dtype=float), self.grav, self.degree, self.order,
+                             self.mu, self.radius_km, out)
+        return out
+
+    def gradient(self, r) -> tuple[np.ndarray, np.ndarray]:
+        a = np.empty(3)
+        G = np.empty((3, 3))
+        gravity_acceleration_gradient(np.ascontiguousarray(r, dtype=float), self.grav, self.degree, self.order,
+                                      self.mu, self.radius_km, a, G)
+        return a, G
