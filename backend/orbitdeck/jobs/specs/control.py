@@ -1,0 +1,173 @@
+"""The low-thrust control job spec (``"kind": "control"``): a lunar scenario plus a controller.
+
+Thesis §4-5: Controller A (λ(tf) = 0), Controller B (terminal state), the switching scheduler
+(§4.6, §5.4) and the conventions the thesis leaves implicit (unit of u in the cost, frame of h,
+form of the node error) made explicit. Units are in the field names.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
+
+from orbitdeck.jobs.specs.common import StrictModel
+from orbitdeck.jobs.specs.propagate import LunarScenario
+
+WEIGHT_MAX = 1e12
+
+
+def _field_error(model: str, loc: tuple, value, msg: str) -> ValidationError:
+    """A validation error that points at one nested field (so the user sees which one)."""
+    return ValidationError.from_exception_data(
+        model, [InitErrorDetails(type=PydanticCustomError("value_error", msg), loc=loc, input=value)]
+    )
+
+
+class Weights(StrictModel):
+    """Weights of the running cost L (thesis eq 4.30) and of the optional in-plane terms."""
+
+    w1: float = Field(0.0, ge=0.0, le=WEIGHT_MAX, description="inclination weight on (cos i − cos i_target)² [-]")
+    w2: float = Field(1.0, ge=0.0, le=WEIGHT_MAX, description="node weight on the node error (see node_error) [-]")
+    w3: float = Field(
+        1.0, gt=0.0, le=WEIGHT_MAX, description="control weight on |u|², u in the unit u_unit [1/(u_unit)²]"
+    )
+    w_a: float = Field(
+        0.0, ge=0.0, le=WEIGHT_MAX, description="beyond the thesis: weight on ((a − a0)/a0)², semimajor axis [-]"
+    )
+    w_e: float = Field(
+        0.0, ge=0.0, le=WEIGHT_MAX,
+        description="beyond the thesis: weight on |e − e0|², eccentricity vector (holds e and ω) [-]",
+    )
+
+
+class Terminal(StrictModel):
+    """Controller B's terminal conditions (thesis §4.5)."""
+
+    target: Literal["full-state", "plane"] = Field(
+        "full-state",
+        description=(
+            "full-state = the thesis' x(tf) given: the uncontrolled state at tf with i and Ω replaced by the "
+            "polar Sun-synchronous values; plane = only the orbit plane (i, Ω) is prescribed"
+        ),
+    )
+    position_tol_km: float = Field(1e-5, gt=0.0, le=10.0, description="full-state: allowed |Δr(tf)| [km]")
+    velocity_tol_kms: float = Field(1e-8, gt=0.0, le=1e-2, description="full-state: allowed |Δv(tf)| [km/s]")
+    plane_tol_deg: float = Field(1e-7, gt=0.0, le=1.0, description="plane: allowed orbit-normal error [deg]")
+
+
+class Controller(StrictModel):
+    mode: Literal["node-only", "inclination-only", "combined", "scheduled", "terminal"] = Field(
+        "node-only",
+        description=(
+            "node-only (w1 = 0, §5.1), inclination-only (w2 = 0, §5.2), combined (§5.3), scheduled (§5.4: node-only "
+            "with Controller B around equator crossings and inclination-only near rotating node 0°/180°), "
+            "terminal (Controller B only, arcs of arc_s)"
+        ),
+    )
+    weights: Weights = Field(default_factory=Weights)
+    u_unit: Literal["km/s^2", "m/s^2"] = Field(
+        "km/s^2", description="unit of u inside the cost term w3|u|² (thesis: km/s², its state unit)"
+    )
+    h_frame: Literal["rotating", "inertial"] = Field(
+        "rotating",
+        description="h = r × v with the rotating-frame velocity (thesis eqs 4.21-4.29) or the inertial velocity",
+    )
+    node_error: Literal["cos", "unit-vector"] = Field(
+        "cos",
+        description=(
+            "cos = thesis [cos Ω_R − cos β]² (no gradient at Ω_R = 0°/180°); unit-vector = |n̂ − n̂_ref|², "
+            "regular at every node"
+        ),
+    )
+    partials: Literal["full", "point-mass"] = Field(
+        "full",
+        description="∂f/∂x in the costate equations: full gravity gradient, or the thesis' point-mass 4.37-4.39",
+    )
+    solver: Literal["stm", "transition-matrix"] = Field(
+        "stm",
+        description=(
+            "stm = Newton with the variational equations; transition-matrix = the thesis' finite-difference "
+            "columns (§4.2, slow reference)"
+        ),
+    )
+    arc_s: float | None = Field(
+        None, ge=60.0, le=864000.0,
+        description="longest Controller A arc [s]; none = one arc per segment between switches (thesis)",
+    )
+    switch_latitude_deg: float = Field(
+        10.0, gt=0.0, le=40.0, description="Controller B from this latitude before to after each crossing [deg]"
+    )
+    node_window_deg: float = Field(
+        4.0, ge=0.0, le=40.0,
+        description="scheduled: inclination-only within this angle of rotating node 0°/180° (0 = never) [deg]",
+    )
+    initial_correction_s: float | None = Field(
+        None, gt=0.0, le=864000.0,
+        description="Controller B first for this long, then the chosen mode (thesis Fig 4.1, 5.12) [s]",
+    )
+    terminal: Terminal = Field(default_factory=Terminal)
+    target_inclination_deg: float = Field(90.0, gt=0.0, lt=180.0, description="inclination to hold [deg]")
+    sun_synchronous_rate_deg_per_day: float = Field(
+        0.9856, ge=-10.0, le=10.0, description="reference node rate, inertial [deg/day]"
+    )
+    spacecraft_mass_kg: float = Field(1000.0, gt=0.0, le=1e6, description="mass for thrust force [kg]")
+    isp_s: float = Field(3000.0, gt=0.0, le=1e5, description="specific impulse for propellant [s]")
+    thrust_max_N: float | None = Field(
+        None, gt=0.0, le=1e5, description="beyond the thesis: thrust cap [N]; the optimal u saturates at it"
+    )
+    max_iterations: int = Field(12, ge=1, le=100, description="Newton iterations per arc")
+    residual_rel: float = Field(
+        1e-6, gt=0.0, le=1e-1, description="Controller A: |λ(tf)| as control, relative to max |u| on the arc"
+    )
+    residual_abs_kms2: float = Field(
+        1e-12, gt=0.0, le=1e-6, description="Controller A: absolute floor of that residual [km/s²]"
+    )
+
+    @model_validator(mode="after")
+    def _weights_fit_mode(self):
+        w = self.weights
+        need = {
+            "node-only": ("w2",),
+            "inclination-only": ("w1",),
+            "combined": ("w1", "w2"),
+            "scheduled": ("w2", "w1") if self.node_window_deg > 0 else ("w2",),
+            "terminal": (),
+        }[self.mode]
+        for name in need:
+            value = getattr(w, name)
+            if value <= 0.0:
+                why = " (inclination-only windows are on: node_window_deg > 0)" if self.mode == "scheduled" and name == "w1" else ""
+                raise _field_error(
+                    "Controller", ("weights", name), value,
+                    f"must be > 0 for mode {self.mode!r}{why}; allowed 0 < {name} <= {WEIGHT_MAX:g}",
+                )
+        if self.switch_latitude_deg + self.node_window_deg > 80.0:
+            raise _field_error(
+                "Controller", ("switch_latitude_deg",), self.switch_latitude_deg,
+                "switch_latitude_deg + node_window_deg must be <= 80 deg so Controller A arcs remain",
+            )
+        return self
+
+
+class ControlSpec(LunarScenario):
+    kind: Literal["control"] = "control"
+    controller: Controller = Field(default_factory=Controller)
+
+    @model_validator(mode="after")
+    def _mean_rotation_only(self):
+        if self.perturbations.rotation != "mean":
+            raise _field_error(
+                "ControlSpec", ("perturbations", "rotation"), self.perturbations.rotation,
+                "control needs the uniformly rotating mean selenographic frame (the cost's ω_m(t − t0), eq 4.46); "
+                "allowed 'mean'",
+            )
+        c = self.controller
+        if c.initial_correction_s is not None and c.initial_correction_s > self.duration_days * 86400.0:
+            raise _field_error(
+                "ControlSpec", ("controller", "initial_correction_s"), c.initial_correction_s,
+                f"longer than the run ({self.duration_days * 86400.0:g} s); allowed 0 < initial_correction_s <= "
+                "duration_days * 86400",
+            )
+        return self
