@@ -11,8 +11,9 @@ from orbitdeck.jobs.specs import SpecError, parse_spec
 
 
 def _print_progress(fraction: float, message: str = "") -> None:
-    sys.stderr.write(f"\r{100 * fraction:5.1f}% {message[:60]:<60}")
-    sys.stderr.flush()
+    if sys.stderr.isatty():
+        sys.stderr.write(f"\r{100 * fraction:5.1f}% {message[:60]:<60}")
+        sys.stderr.flush()
 
 
 def _cmd_run(args) -> int:
@@ -40,7 +41,7 @@ def _cmd_run(args) -> int:
         print(f"orbitdeck run: {exc}", file=sys.stderr)
         return 2
     result = run_job(model, progress=None if args.quiet else _print_progress)
-    if not args.quiet:
+    if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
     out = Path(args.out) if args.out else None
     text = json.dumps(result)

@@ -1,0 +1,121 @@
+"""Propagate a state with the compiled DOP853 in chunks, so that progress can be reported
+(and a run cancelled) between chunks without slowing the compiled loop."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from orbitdeck.propagation import integrator as itg
+from orbitdeck.propagation.events import EventConfig, lunar_events
+
+STATUS_TEXT = {
+    itg.STATUS_DONE: "succeeded",
+    itg.STATUS_MAX_STEPS: "stopped: maximum number of steps reached",
+    itg.STATUS_STEP_TOO_SMALL: "stopped: step size became too small",
+}
+
+
+@dataclass
+class Trajectory:
+    t: np.ndarray  # s since epoch, output times actually reached
+    y: np.ndarray  # (N, n)
+    events: list[dict] = field(default_factory=list)
+    status: str = "succeeded"
+    t_final: float = 0.0
+    y_final: np.ndarray | None = None
+    steps: int = 0
+    rhs_evaluations: int = 0
+    wall_s: float = 0.0
+
+
+def _atol_vector(n: int, atol_km: float) -> np.ndarray:
+    """Positions get atol_km, velocities atol_km / (1000 s) (a km/s error over ~1000 s)."""
+    atol = np.full(n, atol_km)
+    if n >= 6:
+        atol[3:6] = atol_km * 1e-3
+    return atol
+
+
+def propagate(
+    force_model,
+    t0: float,
+    y0: np.ndarray,
+    t_end: float,
+    t_out: np.ndarray,
+    rtol: float = 1e-12,
+    atol_km: float = 1e-9,
+    progress: Callable[[float, str], None] | None = None,
+    events: EventConfig | None = None,
+    rhs=None,
+    h_max: float = 0.0,
+    chunks: int = 50,
+    max_steps: int = 50_000_000,
+    atol: np.ndarray | None = None,
+) -> Trajectory:
+    """Integrate ``rhs`` (default: the lunar state rhs) from t0 to t_end with outputs at ``t_out``."""
+    from orbitdeck.physics.dynamics import state_rhs
+
+    rhs = state_rhs if rhs is None else rhs
+    events = EventConfig() if events is None else events
+    pf, pi, grav, eph, rot, _ = force_model.model
+    m = (pf, pi, grav, eph, rot, events.extra())
+    labels = events.labels()
+    n_ev = len(labels)
+    term, direc = events.terminal(), events.direction()
+    y = np.ascontiguousarray(y0, dtype=np.float64)
+    t_out = np.ascontiguousarray(t_out, dtype=np.float64)
+    atol = _atol_vector(y.size, atol_km) if atol is None else atol
+    bounds = np.linspace(t0, t_end, max(1, chunks) + 1)
+    ys, ts, evs = [], [], []
+    steps = nfev = 0
+    status = "succeeded"
+    h = 0.0
+    t = t0
+    wall = time.perf_counter()
+    out_start = 0
+    for c in range(len(bounds) - 1):
+        t1 = bounds[c + 1]
+        sel_end = np.searchsorted(t_out, t1, side="right")
+        chunk_out = t_out[out_start:sel_end]
+        while True:
+            r = itg.dop853_h(rhs, lunar_events, m, t, y, t1, chunk_out, rtol, atol, h_max, n_ev, term, direc,
+                             max_steps, h)
+            y_out, n_out, ev_t, ev_k, ev_y, n_found, code, ns, nf, t_fin, y_fin, h = r
+            ys.append(y_out[:n_out])
+            ts.append(chunk_out[:n_out])
+            for j in range(n_found):
+                kind, value = labels[int(ev_k[j])]
+                evs.append({"type": kind, "value_deg": value, "t_s": float(ev_t[j]), "state": ev_y[j].tolist()})
+            steps += ns
+            nfev += nf
+            t, y = t_fin, y_fin.copy()
+            if code == itg.STATUS_EVENT_BUFFER_FULL:
+                chunk_out = chunk_out[n_out:]
+                continue
+            break
+        out_start += n_out
+        if code == itg.STATUS_TERMINAL_EVENT:
+            status = f"impact at t = {t:.1f} s ({t / 86400.0:.4f} days)"
+            break
+        if code != itg.STATUS_DONE:
+            status = STATUS_TEXT.get(code, f"stopped (status {code})")
+            break
+        if progress is not None:
+            progress((t - t0) / (t_end - t0) if t_end > t0 else 1.0, f"t = {t / 86400.0:.3f} d")
+    n = y.size
+    traj = Trajectory(
+        t=np.concatenate(ts) if ts else np.empty(0),
+        y=np.concatenate(ys) if ys else np.empty((0, n)),
+        events=evs,
+        status=status,
+        t_final=t,
+        y_final=y,
+        steps=steps,
+        rhs_evaluations=nfev,
+        wall_s=time.perf_counter() - wall,
+    )
+    return traj
