@@ -1,0 +1,49 @@
+"""Downloads of a job: CCSDS OEM 2.0, CSV, the result JSON, and the spec to re-run."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from fastapi import APIRouter, Depends, HTTPException, Query
+from fastapi.responses import FileResponse, Response
+
+from orbitdeck.api.deps import get_service
+from orbitdeck.api.schemas import ERRORS_404
+from orbitdeck.jobs import exports
+from orbitdeck.jobs.service import JobService
+
+router = APIRouter(prefix="/api/jobs", tags=["exports"])
+
+ExportFormat = Literal["oem", "csv", "json", "spec"]
+EXTENSIONS = {"oem": "oem", "csv": "csv", "json": "json", "spec": "spec.json"}
+
+
+def export_response(service: JobService, job_id: str, fmt: str, frame: str, filename_stem: str):
+    disposition = {"Content-Disposition": f'attachment; filename="{filename_stem}.{EXTENSIONS[fmt]}"'}
+    if fmt == "spec":
+        spec = service.status(job_id)["spec"]
+        return Response(exports.spec_file(spec), media_type=exports.MEDIA_TYPES[fmt], headers=disposition)
+    if fmt == "json":
+        return FileResponse(service.result_file(job_id), media_type="application/json", headers=disposition)
+    result = service.load_result(job_id)
+    try:
+        text = exports.to_oem(result, filename_stem, frame) if fmt == "oem" else exports.to_csv(result)
+    except exports.ExportError as exc:
+        raise HTTPException(409, f"cannot export this result as {fmt}: {exc}") from None
+    return Response(text, media_type=exports.MEDIA_TYPES[fmt], headers=disposition)
+
+
+@router.get(
+    "/{job_id}/export/{fmt}",
+    responses={**ERRORS_404, 200: {"content": {"text/plain": {}, "text/csv": {}, "application/json": {}}}},
+    summary="Download the trajectory (oem, csv), the result (json) or the spec (spec)",
+)
+def export_job(
+    job_id: str,
+    fmt: ExportFormat,
+    frame: Literal["inertial", "rotating"] = Query("inertial", description="OEM frame of a lunar trajectory"),
+    service: JobService = Depends(get_service),
+):
+    """``spec`` is the validated spec (defaults filled) and works for any job, finished or not;
+    the others need a succeeded job. Re-run a spec with ``orbitdeck run FILE``."""
+    return export_response(service, job_id, fmt, frame, job_id)

@@ -1,0 +1,196 @@
+"""Jobs: submit, status, result (downsampled for plots), cancel, progress events, 3-D scene."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import uuid
+from pathlib import Path
+
+import orjson
+from fastapi import APIRouter, Depends, Header, HTTPException, Query, Request
+from fastapi.concurrency import run_in_threadpool
+from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
+
+from orbitdeck.api.deps import get_service, is_admin
+from orbitdeck.api.schemas import ERRORS_404, ERRORS_422, JobAccepted, JobStatus, MessageBody
+from orbitdeck.jobs.service import JobService
+from orbitdeck.jobs.specs import SpecError
+from orbitdeck.jobs.store import FINISHED
+
+router = APIRouter(prefix="/api/jobs", tags=["jobs"])
+
+MAX_BODY_BYTES = 1_000_000
+MAX_POINTS_LIMIT = 10_000_000
+MAX_IDS = 500
+SSE_POLL_S = 0.25
+SSE_HEARTBEAT_S = 10.0
+
+
+
+async def read_json_body(request: Request):
+    body = await request.body()
+    if len(body) > MAX_BODY_BYTES:
+        raise SpecError.single("(body)", f"{len(body)} bytes", f"request body too large; allowed <= {MAX_BODY_BYTES} bytes")
+    try:
+        return orjson.loads(body)
+    except orjson.JSONDecodeError as exc:
+        raise SpecError.single("(body)", body[:200].decode("utf-8", "replace"), f"not valid JSON: {exc}") from None
+
+
+def accepted(job: dict) -> dict:
+    base = f"/api/jobs/{job['id']}"
+    return {
+        "id": job["id"],
+        "status": job["status"],
+        "status_url": base,
+        "result_url": f"{base}/result",
+        "events_url": f"{base}/events",
+    }
+
+
+@router.post(
+    "",
+    status_code=202,
+    response_model=JobAccepted,
+    responses={**ERRORS_422, 429: {"model": MessageBody, "description": "queue full"}},
+    openapi_extra={
+        "requestBody": {
+            "required": True,
+            "content": {"application/json": {"schema": {"$ref": "#/components/schemas/JobSpec"}}},
+        }
+    },
+    summary="Submit a job spec",
+)
+async def submit_job(
+    request: Request,
+    cache: bool = Query(True, description="serve an identical earlier spec's result from the cache"),
+    service: JobService = Depends(get_service),
+):
+    """Body: a job spec (see ``GET /api/schema``). Returns at once; poll ``status_url``."""
+    data = await read_json_body(request)
+    job = await run_in_threadpool(service.submit, data, cache)
+    return JSONResponse(accepted(job), status_code=202)
+
+
+@router.get(
+    "",
+    response_model=list[JobStatus],
+    responses={403: {"model": MessageBody, "description": "listing all jobs needs the admin token"}},
+    summary="Statuses of the given job ids (all jobs: admin only)",
+)
+def list_jobs(
+    request: Request,
+    ids: str | None = Query(None, max_length=40_000, description="comma-separated job ids"),
+    limit: int = Query(1000, ge=1, le=100_000, description="admin listing: most recent N"),
+    x_admin_token: str | None = Header(None),
+    service: JobService = Depends(get_service),
+):
+    if ids is not None:
+        wanted = [i.strip() for i in ids.split(",") if i.strip()][:MAX_IDS]
+        return service.store.get_many(wanted)
+    if not is_admin(request, x_admin_token):
+        raise HTTPException(
+            403, "listing all jobs needs the X-Admin-Token header of an administrator; pass ?ids=a,b,c for your own"
+        )
+    return service.store.list_all(limit)
+
+
+@router.get("/{job_id}", response_model=JobStatus, responses=ERRORS_404, summary="Job status")
+def job_status(job_id: str, service: JobService = Depends(get_service)):
+    return service.status(job_id)
+
+
+@router.get(
+    "/{job_id}/result",
+    responses={**ERRORS_404, 409: {"model": MessageBody, "description": "not finished, or failed"}},
+    summary="Job result (JSON); ?max_points=N downsamples every time series",
+)
+def job_result(
+    job_id: str,
+    max_points: int | None = Query(
+        None, ge=2, le=MAX_POINTS_LIMIT, description="keep at most N samples of each time series (first and last kept)"
+    ),
+    service: JobService = Depends(get_service),
+):
+    out = service.result_json(job_id, max_points)
+    if isinstance(out, Path):
+        return FileResponse(out, media_type="application/json")
+    return Response(out, media_type="application/json")
+
+
+@router.post("/{job_id}/cancel", response_model=JobStatus, responses=ERRORS_404, summary="Cancel a job")
+def cancel_job(job_id: str, service: JobService = Depends(get_service)):
+    """Queued: cancelled at once. Running: the job is stopped (its worker process killed if it
+    does not stop within a second); the response comes when it has."""
+    return service.cancel(job_id)
+
+
+def _sse(event: str, data: dict) -> bytes:
+    return b"event: " + event.encode() + b"\ndata: " + orjson.dumps(data) + b"\n\n"
+
+
+async def progress_events(request: Request, service: JobService, job_id: str, public_id: bool = True):
+    """SSE stream: ``progress`` events while queued/running, then one ``done`` event."""
+    last = None
+    idle = 0.0
+    while True:
+        job = await run_in_threadpool(service.store.get, job_id)
+        if job is None:
+            return
+        if not public_id:
+            job["id"] = None
+        if job["status"] in FINISHED:
+            yield _sse("done", job)
+            return
+        snapshot = (job["status"], job["progress"], job["message"])
+        if snapshot != last:
+            last = snapshot
+            idle = 0.0
+            yield _sse("progress", {"status": job["status"], "progress": job["progress"], "message": job["message"]})
+        elif idle >= SSE_HEARTBEAT_S:
+            idle = 0.0
+            yield b": keep-alive\n\n"
+        if await request.is_disconnected():
+            return
+        await asyncio.sleep(SSE_POLL_S)
+        idle += SSE_POLL_S
+
+
+@router.get(
+    "/{job_id}/events",
+    responses={**ERRORS_404, 200: {"content": {"text/event-stream": {}}, "description": "Server-Sent Events"}},
+    summary="Progress as Server-Sent Events",
+)
+def job_events(job_id: str, request: Request, service: JobService = Depends(get_service)):
+    service.status(job_id)  # 404 before the stream starts
+    return StreamingResponse(
+        progress_events(request, service, job_id),
+        media_type="text/event-stream",
+        headers={"Cache-Control": "no-cache", "X-Accel-Buffering": "no"},
+    )
+
+
+def scene_file(service: JobService, job_id: str) -> Path:
+    """The viser scene recording of a result, built once and kept next to the result."""
+    key = service.result_key(job_id)
+    path = service.results.cached_file(key, "scene.viser")
+    if not path.is_file():
+        try:
+            from orbitdeck.api.scenes import scene_recording
+        except ImportError as exc:
+            raise HTTPException(501, f"3-D scenes are not available in this installation ({exc})") from None
+        data = scene_recording(service.load_result(job_id))
+        tmp = path.with_name(f".scene-{uuid.uuid4().hex[:8]}.tmp")
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+    return path
+
+
+@router.get(
+    "/{job_id}/scene.viser",
+    responses={**ERRORS_404, 200: {"content": {"application/octet-stream": {}}, "description": "viser recording"}},
+    summary="3-D scene recording for the viser client",
+)
+def job_scene(job_id: str, service: JobService = Depends(get_service)):
+    return FileResponse(scene_file(service, job_id), media_type="application/octet-stream")

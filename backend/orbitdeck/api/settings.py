@@ -1,0 +1,46 @@
+"""Typed service settings, read once from environment variables (pydantic-settings).
+
+Every knob of the service lives here; nothing else reads ``os.environ``. The defaults give a
+self-contained service: SQLite and result files under ``./var/``, two local worker processes.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="ORBITDECK_", extra="ignore")
+
+    database_url: str = Field(
+        "sqlite:///var/orbitdeck.sqlite3",
+        validation_alias="DATABASE_URL",
+        description="SQLAlchemy URL; SQLite by default, PostgreSQL works too",
+    )
+    results_dir: Path = Field(Path("var/results"), description="where result files are written")
+    dask_scheduler: str | None = Field(
+        None, description="address of a dask.distributed scheduler; unset = local worker processes"
+    )
+    admin_token: str | None = Field(None, description="enables listing all jobs with the X-Admin-Token header")
+    workers: int = Field(2, ge=0, le=256, description="local worker processes")
+    job_time_limit_s: float = Field(3600.0, gt=0.0, description="a job running longer is stopped and failed [s]")
+    queue_limit: int = Field(1000, ge=1, description="most jobs queued or running at once")
+    cost_budget: float = Field(
+        1_000_000.0, gt=0.0, description="largest duration_days x gravity.degree^2 accepted [day*degree^2]"
+    )
+    max_sweep_children: int = Field(500, ge=1, description="most child jobs one sweep may create")
+    plugins: str = Field(
+        "", description="comma-separated modules imported by the API and every worker (extra job kinds)"
+    )
+
+    def plugin_modules(self) -> list[str]:
+        return [m.strip() for m in self.plugins.split(",") if m.strip()]
+
+
+@lru_cache
+def get_settings() -> Settings:
+    return Settings()

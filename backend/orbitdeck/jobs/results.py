@@ -1,0 +1,174 @@
+"""Result files on local disk, written atomically, and fast downsampled reads for plots.
+
+A result lives in ``<results_dir>/<key[:2]>/<key>/``:
+
+- ``result.json``  the full result (orjson; NaN/inf become null), served as is;
+- ``series.npy``   every time series as one float64 matrix (one row per sample, columns as
+                   listed in ``series.json``), memory-mapped so a plot fetch reads only the
+                   rows it keeps;
+- ``meta.json``    the result without those series.
+
+The files are written into a temporary folder which is renamed into place, so a reader (or
+a restart) sees a complete result or none. "Time series" follows the HTTP contract: every
+list whose length equals ``len(t_s)``, at top level or one level down.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import uuid
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+import orjson
+
+_JSON_OPTS = orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
+
+
+def dumps(obj: Any) -> bytes:
+    return orjson.dumps(obj, option=_JSON_OPTS)
+
+
+def series_paths(result: dict) -> Iterator[tuple[tuple[str, ...], list]]:
+    """(path, list) for each list whose length equals len(t_s), top level or one level down."""
+    t = result.get("t_s")
+    if not isinstance(t, list):
+        return
+    n = len(t)
+    for k, v in result.items():
+        if isinstance(v, list) and len(v) == n:
+            yield (k,), v
+        elif isinstance(v, dict):
+            for k2, v2 in v.items():
+                if isinstance(v2, list) and len(v2) == n:
+                    yield (k, k2), v2
+
+
+def keep_indices(n: int, max_points: int) -> np.ndarray:
+    """Evenly spread sample indices, first and last kept; all of them if n <= max_points."""
+    if n <= max_points:
+        return np.arange(n)
+    return np.unique(np.round(np.linspace(0.0, n - 1.0, max_points)).astype(np.int64))
+
+
+def downsample(result: dict, max_points: int) -> dict:
+    """Downsample an in-memory result the same way the file reader does (used for Dask results and tests)."""
+    t = result.get("t_s")
+    if not isinstance(t, list):
+        return result
+    idx = keep_indices(len(t), max_points).tolist()
+    out = dict(result)
+    for path, values in list(series_paths(result)):
+        picked = [values[i] for i in idx]
+        if len(path) == 1:
+            out[path[0]] = picked
+        else:
+            out[path[0]] = dict(out[path[0]]) if out[path[0]] is result[path[0]] else out[path[0]]
+            out[path[0]][path[1]] = picked
+    return out
+
+
+def _fsync_write(path: Path, data: bytes) -> None:
+    with open(path, "wb") as f:
+        f.write(data)
+        f.flush()
+        os.fsync(f.fileno())
+
+
+class ResultFiles:
+    def __init__(self, root: Path | str):
+        self.root = Path(root)
+        self.root.mkdir(parents=True, exist_ok=True)
+
+    def folder(self, key: str) -> Path:
+        if not key or not key.isalnum():
+            raise ValueError(f"bad result key {key!r}")
+        return self.root / key[:2] / key
+
+    def exists(self, key: str) -> bool:
+        return (self.folder(key) / "result.json").is_file()
+
+    def write(self, key: str, result: dict) -> Path:
+        """Write the three files into a temporary folder, fsync, and rename it into place."""
+        final = self.folder(key)
+        final.parent.mkdir(parents=True, exist_ok=True)
+        tmp = final.parent / f".{key}.tmp-{uuid.uuid4().hex[:8]}"
+        tmp.mkdir()
+        try:
+            meta = dict(result)
+            columns: list[dict] = []
+            blocks: list[np.ndarray] = []
+            for path, values in series_paths(result):
+                try:
+                    arr = np.asarray(values, dtype=np.float64)
+                except (TypeError, ValueError):
+                    continue  # not numeric (or ragged): stays in meta.json
+                if arr.ndim == 0:
+                    continue
+                flat = arr.reshape(arr.shape[0], -1)
+                columns.append({"path": list(path), "shape": list(arr.shape[1:]), "start": sum(b.shape[1] for b in blocks)})
+                blocks.append(flat)
+                if len(path) == 1:
+                    meta.pop(path[0], None)
+                else:
+                    meta[path[0]] = {k: v for k, v in meta[path[0]].items() if k != path[1]}
+            n = len(result.get("t_s") or [])
+            matrix = np.hstack(blocks) if blocks else np.zeros((n, 0))
+            with open(tmp / "series.npy", "wb") as f:
+                np.save(f, np.ascontiguousarray(matrix))
+                f.flush()
+                os.fsync(f.fileno())
+            _fsync_write(tmp / "series.json", dumps({"n": n, "columns": columns}))
+            _fsync_write(tmp / "meta.json", dumps(meta))
+            _fsync_write(tmp / "result.json", dumps(result))
+            if final.exists():  # a re-run of an interrupted job: replace, never duplicate
+                shutil.rmtree(final)
+            os.rename(tmp, final)
+            dir_fd = os.open(final.parent, os.O_RDONLY)
+            try:
+                os.fsync(dir_fd)
+            finally:
+                os.close(dir_fd)
+        except BaseException:
+            shutil.rmtree(tmp, ignore_errors=True)
+            raise
+        return final
+
+    def full_path(self, key: str) -> Path:
+        return self.folder(key) / "result.json"
+
+    def load(self, key: str) -> dict:
+        return orjson.loads(self.full_path(key).read_bytes())
+
+    def downsampled_json(self, key: str, max_points: int) -> bytes:
+        """The result with every time series cut to ``max_points`` samples, as JSON bytes."""
+        folder = self.folder(key)
+        meta = orjson.loads((folder / "meta.json").read_bytes())
+        layout = orjson.loads((folder / "series.json").read_bytes())
+        idx = keep_indices(layout["n"], max_points)
+        matrix = np.load(folder / "series.npy", mmap_mode="r")
+        rows = np.asarray(matrix[idx]) if matrix.shape[1] else matrix
+        for col in layout["columns"]:
+            width = int(np.prod(col["shape"])) if col["shape"] else 1
+            block = np.ascontiguousarray(rows[:, col["start"] : col["start"] + width]).reshape([len(idx)] + col["shape"])
+            path = col["path"]
+            if len(path) == 1:
+                meta[path[0]] = block
+            else:
+                meta.setdefault(path[0], {})[path[1]] = block
+        # lists left in meta (non-numeric series) follow the same indices
+        n = layout["n"]
+        for k, v in list(meta.items()):
+            if isinstance(v, list) and len(v) == n and n > len(idx):
+                meta[k] = [v[i] for i in idx]
+            elif isinstance(v, dict):
+                for k2, v2 in list(v.items()):
+                    if isinstance(v2, list) and len(v2) == n and n > len(idx):
+                        v[k2] = [v2[i] for i in idx]
+        return dumps(meta)
+
+    def cached_file(self, key: str, name: str) -> Path:
+        """Path for a derived file kept next to the result (e.g. the viser scene)."""
+        return self.folder(key) / name

@@ -1,0 +1,200 @@
+"""The job service: what the REST API does with a spec, in plain Python.
+
+Validate (``parse_spec``), refuse absurd cost, serve identical specs from the cache, refuse
+when the queue is full, commit the job, hand its id to the executor. The API layer only
+translates HTTP to these calls and these exceptions to status codes.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Any
+
+from orbitdeck.jobs.cache import code_version, spec_hash
+from orbitdeck.jobs.costguard import check_cost
+from orbitdeck.jobs.results import ResultFiles
+from orbitdeck.jobs.specs import SpecError, parse_spec
+from orbitdeck.jobs.store import FINISHED, JobStore
+from orbitdeck.jobs import sweeps
+
+
+class JobNotFound(LookupError):
+    pass
+
+
+class ResultNotReady(RuntimeError):
+    pass
+
+
+class QueueFull(RuntimeError):
+    pass
+
+
+class JobService:
+    def __init__(
+        self,
+        store: JobStore,
+        results: ResultFiles,
+        executor,
+        *,
+        cost_budget: float,
+        queue_limit: int,
+        max_sweep_children: int = 500,
+    ):
+        self.store = store
+        self.results = results
+        self.executor = executor
+        self.cost_budget = cost_budget
+        self.queue_limit = queue_limit
+        self.max_sweep_children = max_sweep_children
+        self.code_version = code_version()
+
+    def start(self) -> None:
+        self.executor.start(self.store.recover())
+
+    def stop(self) -> None:
+        self.executor.stop()
+
+    # ---- submission ------------------------------------------------------------------------
+    def validate(self, data: Any):
+        model = parse_spec(data)
+        check_cost(model, self.cost_budget)
+        return model
+
+    def submit(self, data: Any, use_cache: bool = True) -> dict:
+        model = self.validate(data)
+        spec = model.model_dump(mode="json")
+        key = spec_hash(spec, self.code_version)
+        if use_cache:
+            cached = self.store.find_cached(key)
+            if cached is not None and self.results.exists(cached.result_key):
+                return self.store.create_job(spec, key, cached=cached)
+        self._check_room(1)
+        job = self.store.create_job(spec, key)
+        self.executor.submit(job["id"])
+        return job
+
+    def _check_room(self, n: int) -> None:
+        active = self.store.count_active()
+        if active + n > self.queue_limit:
+            raise QueueFull(
+                f"the queue is full: {active} jobs queued or running, {n} more would exceed the limit of "
+                f"{self.queue_limit}; retry later"
+            )
+
+    def submit_sweep(self, data: Any) -> dict:
+        request = sweeps.parse_sweep(data)
+        n_cases = len(request.values or []) if request.values is not None else None
+        if request.grid is not None:
+            n_cases = 1
+            for v in request.grid.values():
+                n_cases *= len(v)
+        if request.random is not None:
+            n_cases = request.samples
+        if n_cases > self.max_sweep_children:
+            raise SpecError.single(
+                "(sweep)", n_cases, f"a sweep may have at most {self.max_sweep_children} cases; got {n_cases}"
+            )
+        cases = sweeps.expand(request)
+        children = []
+        for i, (params, model) in enumerate(cases):
+            try:
+                check_cost(model, self.cost_budget)
+            except SpecError as exc:
+                raise SpecError([{**e, "msg": f"sweep case {i}: {e['msg']}"} for e in exc.errors]) from None
+            spec = model.model_dump(mode="json")
+            children.append((spec, spec_hash(spec, self.code_version)))
+        self._check_room(len(children))
+        definition = request.model_dump(mode="json")
+        sweep = self.store.create_sweep(definition, [p for p, _ in cases], children)
+        for job_id in sweep["job_ids"]:
+            self.executor.submit(job_id)
+        return sweep
+
+    # ---- reading ---------------------------------------------------------------------------
+    def status(self, job_id: str) -> dict:
+        job = self.store.get(job_id)
+        if job is None:
+            raise JobNotFound(job_id)
+        return job
+
+    def result_key(self, job_id: str) -> str:
+        row = self.store.row(job_id)
+        if row is None:
+            raise JobNotFound(job_id)
+        if row.status != "succeeded" or not row.result_key:
+            detail = f"job {job_id} is {row.status}; its result is available once it has succeeded"
+            if row.error_msg:
+                detail += f" (error: {row.error_msg})"
+            raise ResultNotReady(detail)
+        return row.result_key
+
+    def result_file(self, job_id: str) -> Path:
+        return self.results.full_path(self.result_key(job_id))
+
+    def result_json(self, job_id: str, max_points: int | None) -> bytes | Path:
+        """Bytes of the downsampled result, or the full result file's path."""
+        key = self.result_key(job_id)
+        if max_points is None:
+            return self.results.full_path(key)
+        return self.results.downsampled_json(key, max_points)
+
+    def load_result(self, job_id: str) -> dict:
+        return self.results.load(self.result_key(job_id))
+
+    # ---- control ---------------------------------------------------------------------------
+    def cancel(self, job_id: str, wait_s: float = 3.0) -> dict:
+        status = self.store.request_cancel(job_id)
+        if status is None:
+            raise JobNotFound(job_id)
+        if status == "running":
+            self.executor.cancel(job_id)
+            end = time.monotonic() + wait_s
+            while time.monotonic() < end:
+                job = self.store.get(job_id)
+                if job["status"] in FINISHED:
+                    return job
+                time.sleep(0.05)
+        return self.status(job_id)
+
+    # ---- share links -----------------------------------------------------------------------
+    def share(self, job_id: str) -> str:
+        if self.store.row(job_id) is None:
+            raise JobNotFound(job_id)
+        return self.store.create_share(job_id)
+
+    def shared_job_id(self, token: str) -> str:
+        job_id = self.store.job_for_share(token)
+        if job_id is None:
+            raise JobNotFound("share link")
+        return job_id
+
+    # ---- sweeps ----------------------------------------------------------------------------
+    def sweep(self, sweep_id: str) -> dict:
+        data = self.store.get_sweep(sweep_id)
+        if data is None:
+            raise JobNotFound(sweep_id)
+        import json
+
+        children = []
+        for row in data["jobs"]:
+            children.append(
+                {
+                    "id": row.id,
+                    "status": row.status,
+                    "progress": row.progress,
+                    "summary": json.loads(row.summary_json) if row.summary_json else None,
+                }
+            )
+        statuses = [c["status"] for c in children]
+        progress = sum(1.0 if c["status"] in FINISHED else c["progress"] for c in children) / max(len(children), 1)
+        return {
+            "id": data["id"],
+            "status": sweeps.sweep_status(statuses),
+            "progress": progress,
+            "created_at": data["created_at"],
+            "job_ids": data["job_ids"],
+            "parameters": data["parameters"],
+            "aggregate": sweeps.aggregate(data["parameters"], children),
+        }

@@ -1,0 +1,389 @@
+"""The durable job store: SQLAlchemy 2 tables for jobs, share links and sweeps.
+
+A status change is committed to the database before anyone can read it, and a job is only
+marked ``succeeded`` after its result files are on disk (see :mod:`orbitdeck.jobs.results`),
+so a crash at any moment leaves either the old state or the new one. Every transition is a
+conditional ``UPDATE ... WHERE status = ...``, so two threads (or two API replicas on one
+PostgreSQL) can never both start or both finish the same job.
+
+Job ids are ``uuid4`` hex (122 random bits, not sequential); share tokens are
+``secrets.token_urlsafe(24)`` (192 bits) and only their SHA-256 is stored.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import secrets
+import uuid
+from datetime import datetime, timezone
+from pathlib import Path
+from typing import Any, Iterable
+
+from sqlalchemy import (
+    Boolean,
+    DateTime,
+    Float,
+    Integer,
+    String,
+    Text,
+    create_engine,
+    event,
+    func,
+    select,
+    update,
+)
+from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, sessionmaker
+
+ACTIVE = ("queued", "running")
+FINISHED = ("succeeded", "failed", "cancelled")
+STATUSES = ACTIVE + FINISHED
+MAX_ATTEMPTS = 3  # a job whose run was interrupted by a service stop this often is given up
+
+
+def _now() -> datetime:
+    return datetime.now(timezone.utc).replace(tzinfo=None)
+
+
+def _iso(dt: datetime | None) -> str | None:
+    return None if dt is None else dt.isoformat(timespec="milliseconds") + "Z"
+
+
+class Base(DeclarativeBase):
+    pass
+
+
+class JobRow(Base):
+    __tablename__ = "jobs"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True)
+    kind: Mapped[str] = mapped_column(String(32))
+    name: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    spec_json: Mapped[str] = mapped_column(Text)
+    spec_hash: Mapped[str] = mapped_column(String(64), index=True)
+    status: Mapped[str] = mapped_column(String(16), index=True)
+    progress: Mapped[float] = mapped_column(Float, default=0.0)
+    message: Mapped[str] = mapped_column(Text, default="")
+    created_at: Mapped[datetime] = mapped_column(DateTime, index=True)
+    started_at: Mapped[datetime | None] = mapped_column(DateTime, nullable=True)
+    finished_at: Mapped[datetime | None] = mapped_column(DateTime, nullable=True)
+    error_msg: Mapped[str | None] = mapped_column(Text, nullable=True)
+    error_diagnostic: Mapped[str | None] = mapped_column(Text, nullable=True)
+    result_key: Mapped[str | None] = mapped_column(String(32), nullable=True)
+    result_status: Mapped[str | None] = mapped_column(Text, nullable=True)
+    summary_json: Mapped[str | None] = mapped_column(Text, nullable=True)
+    attempts: Mapped[int] = mapped_column(Integer, default=0)
+    cancel_requested: Mapped[bool] = mapped_column(Boolean, default=False)
+    cached_from: Mapped[str | None] = mapped_column(String(32), nullable=True)
+    sweep_id: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
+
+
+class ShareRow(Base):
+    __tablename__ = "shares"
+
+    token_sha256: Mapped[str] = mapped_column(String(64), primary_key=True)
+    job_id: Mapped[str] = mapped_column(String(32), index=True)
+    created_at: Mapped[datetime] = mapped_column(DateTime)
+
+
+class SweepRow(Base):
+    __tablename__ = "sweeps"
+
+    id: Mapped[str] = mapped_column(String(32), primary_key=True)
+    created_at: Mapped[datetime] = mapped_column(DateTime)
+    definition_json: Mapped[str] = mapped_column(Text)
+    parameters_json: Mapped[str] = mapped_column(Text)
+    job_ids_json: Mapped[str] = mapped_column(Text)
+
+
+def new_job_id() -> str:
+    return uuid.uuid4().hex
+
+
+def _token_digest(token: str) -> str:
+    return hashlib.sha256(token.encode()).hexdigest()
+
+
+def job_view(row: JobRow) -> dict[str, Any]:
+    """The public status of a job (the contract's ``GET /api/jobs/{id}`` body)."""
+    error = None
+    if row.error_msg is not None:
+        error = {"msg": row.error_msg, "diagnostic": row.error_diagnostic or ""}
+    return {
+        "id": row.id,
+        "kind": row.kind,
+        "name": row.name,
+        "status": row.status,
+        "progress": row.progress,
+        "message": row.message,
+        "created_at": _iso(row.created_at),
+        "started_at": _iso(row.started_at),
+        "finished_at": _iso(row.finished_at),
+        "error": error,
+        "spec": json.loads(row.spec_json),
+        "result_status": row.result_status,
+        "attempts": row.attempts,
+        "cached": row.cached_from is not None,
+    }
+
+
+class JobStore:
+    """All database access of the service. Thread-safe: each call opens its own session."""
+
+    def __init__(self, database_url: str):
+        if database_url.startswith("sqlite:///"):
+            Path(database_url.removeprefix("sqlite:///")).expanduser().parent.mkdir(parents=True, exist_ok=True)
+            self.engine = create_engine(database_url, connect_args={"timeout": 30, "check_same_thread": False})
+            event.listen(self.engine, "connect", _sqlite_pragmas)
+        else:
+            self.engine = create_engine(database_url, pool_pre_ping=True)
+        Base.metadata.create_all(self.engine)
+        self._session = sessionmaker(self.engine, expire_on_commit=False)
+
+    # ---- jobs -------------------------------------------------------------------------------
+    def create_job(
+        self,
+        spec: dict,
+        spec_hash: str,
+        *,
+        sweep_id: str | None = None,
+        cached: JobRow | None = None,
+    ) -> dict:
+        """Insert a queued job, or (``cached`` given) a succeeded one sharing that job's result."""
+        now = _now()
+        row = JobRow(
+            id=new_job_id(),
+            kind=spec["kind"],
+            name=spec.get("name"),
+            spec_json=json.dumps(spec, sort_keys=True),
+            spec_hash=spec_hash,
+            status="queued",
+            progress=0.0,
+            message="queued",
+            created_at=now,
+            attempts=0,
+            cancel_requested=False,
+            sweep_id=sweep_id,
+        )
+        if cached is not None:
+            row.status = "succeeded"
+            row.progress = 1.0
+            row.message = f"served from the cache (identical spec and code version as an earlier job)"
+            row.started_at = row.finished_at = now
+            row.result_key = cached.result_key
+            row.result_status = cached.result_status
+            row.summary_json = cached.summary_json
+            row.cached_from = cached.id
+        with self._session.begin() as s:
+            s.add(row)
+        return job_view(row)
+
+    def find_cached(self, spec_hash: str) -> JobRow | None:
+        with self._session() as s:
+            return s.scalars(
+                select(JobRow)
+                .where(JobRow.spec_hash == spec_hash, JobRow.status == "succeeded", JobRow.result_key.is_not(None))
+                .order_by(JobRow.finished_at.desc())
+                .limit(1)
+            ).first()
+
+    def row(self, job_id: str) -> JobRow | None:
+        if not isinstance(job_id, str) or len(job_id) > 64:
+            return None
+        with self._session() as s:
+            return s.get(JobRow, job_id)
+
+    def get(self, job_id: str) -> dict | None:
+        row = self.row(job_id)
+        return None if row is None else job_view(row)
+
+    def get_many(self, job_ids: Iterable[str]) -> list[dict]:
+        ids = [i for i in job_ids if isinstance(i, str) and len(i) <= 64]
+        with self._session() as s:
+            rows = {r.id: r for r in s.scalars(select(JobRow).where(JobRow.id.in_(ids)))}
+        return [job_view(rows[i]) for i in ids if i in rows]
+
+    def list_all(self, limit: int = 1000) -> list[dict]:
+        with self._session() as s:
+            rows = s.scalars(select(JobRow).order_by(JobRow.created_at.desc()).limit(limit)).all()
+        return [job_view(r) for r in rows]
+
+    def count_active(self) -> int:
+        with self._session() as s:
+            return s.scalar(select(func.count()).select_from(JobRow).where(JobRow.status.in_(ACTIVE))) or 0
+
+    def _transition(self, job_id: str, from_status: tuple[str, ...], **values) -> bool:
+        with self._session.begin() as s:
+            res = s.execute(update(JobRow).where(JobRow.id == job_id, JobRow.status.in_(from_status)).values(**values))
+            return res.rowcount == 1
+
+    def claim(self, job_id: str) -> dict | None:
+        """queued -> running; returns the spec, or None if the job is not queued any more."""
+        ok = self._transition(
+            job_id,
+            ("queued",),
+            status="running",
+            started_at=_now(),
+            progress=0.0,
+            message="started",
+            attempts=JobRow.attempts + 1,
+        )
+        if not ok:
+            return None
+        row = self.row(job_id)
+        return json.loads(row.spec_json) if row else None
+
+    def set_progress(self, job_id: str, fraction: float, message: str) -> bool:
+        """Record progress; returns True if a cancel was requested meanwhile."""
+        fraction = min(max(float(fraction), 0.0), 1.0)
+        with self._session.begin() as s:
+            s.execute(
+                update(JobRow)
+                .where(JobRow.id == job_id, JobRow.status == "running")
+                .values(progress=fraction, message=message[:500])
+            )
+            return bool(s.scalar(select(JobRow.cancel_requested).where(JobRow.id == job_id)))
+
+    def finish_succeeded(self, job_id: str, result_key: str, result_status: str, summary: dict) -> bool:
+        return self._transition(
+            job_id,
+            ("running",),
+            status="succeeded",
+            progress=1.0,
+            message="done",
+            finished_at=_now(),
+            result_key=result_key,
+            result_status=str(result_status)[:500],
+            summary_json=json.dumps(summary),
+        )
+
+    def finish_failed(self, job_id: str, msg: str, diagnostic: str = "") -> bool:
+        return self._transition(
+            job_id,
+            ACTIVE,
+            status="failed",
+            message="failed",
+            finished_at=_now(),
+            error_msg=msg[:2000],
+            error_diagnostic=diagnostic[-20000:],
+        )
+
+    def finish_cancelled(self, job_id: str, message: str = "cancelled") -> bool:
+        return self._transition(job_id, ACTIVE, status="cancelled", message=message, finished_at=_now())
+
+    def request_cancel(self, job_id: str) -> str | None:
+        """Cancel a queued job at once; flag a running one for its executor. Returns the new status."""
+        if self._transition(
+            job_id, ("queued",), status="cancelled", message="cancelled before it started", finished_at=_now()
+        ):
+            return "cancelled"
+        self._transition(job_id, ("running",), cancel_requested=True, message="cancelling")
+        row = self.row(job_id)
+        return None if row is None else row.status
+
+    def recover(self) -> list[str]:
+        """After a restart: jobs left ``running`` go back to the queue (or fail after
+        ``MAX_ATTEMPTS`` interrupted runs); returns every queued id, oldest first."""
+        with self._session.begin() as s:
+            s.execute(
+                update(JobRow)
+                .where(JobRow.status == "running", JobRow.cancel_requested.is_(True))
+                .values(status="cancelled", message="cancelled (service restarted)", finished_at=_now())
+            )
+            s.execute(
+                update(JobRow)
+                .where(JobRow.status == "running", JobRow.attempts >= MAX_ATTEMPTS)
+                .values(
+                    status="failed",
+                    message="failed",
+                    finished_at=_now(),
+                    error_msg=f"the service stopped during each of {MAX_ATTEMPTS} runs of this job; given up",
+                    error_diagnostic="interrupted by service restarts",
+                )
+            )
+            s.execute(
+                update(JobRow)
+                .where(JobRow.status == "running")
+                .values(status="queued", progress=0.0, message="re-queued after a service restart")
+            )
+        with self._session() as s:
+            return list(
+                s.scalars(select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id))
+            )
+
+    # ---- share links -------------------------------------------------------------------------
+    def create_share(self, job_id: str) -> str:
+        token = secrets.token_urlsafe(24)
+        with self._session.begin() as s:
+            s.add(ShareRow(token_sha256=_token_digest(token), job_id=job_id, created_at=_now()))
+        return token
+
+    def job_for_share(self, token: str) -> str | None:
+        if not isinstance(token, str) or not 16 <= len(token) <= 128:
+            return None
+        with self._session() as s:
+            row = s.get(ShareRow, _token_digest(token))
+            return None if row is None else row.job_id
+
+    # ---- sweeps ------------------------------------------------------------------------------
+    def create_sweep(self, definition: dict, parameters: list[dict], child_specs: list[tuple[dict, str]]) -> dict:
+        """Insert the sweep and its queued children in one transaction."""
+        sweep_id = new_job_id()
+        now = _now()
+        ids = []
+        with self._session.begin() as s:
+            for spec, spec_hash in child_specs:
+                jid = new_job_id()
+                ids.append(jid)
+                s.add(
+                    JobRow(
+                        id=jid,
+                        kind=spec["kind"],
+                        name=spec.get("name"),
+                        spec_json=json.dumps(spec, sort_keys=True),
+                        spec_hash=spec_hash,
+                        status="queued",
+                        progress=0.0,
+                        message="queued",
+                        created_at=now,
+                        attempts=0,
+                        cancel_requested=False,
+                        sweep_id=sweep_id,
+                    )
+                )
+            s.add(
+                SweepRow(
+                    id=sweep_id,
+                    created_at=now,
+                    definition_json=json.dumps(definition),
+                    parameters_json=json.dumps(parameters),
+                    job_ids_json=json.dumps(ids),
+                )
+            )
+        return {"id": sweep_id, "job_ids": ids}
+
+    def get_sweep(self, sweep_id: str) -> dict | None:
+        if not isinstance(sweep_id, str) or len(sweep_id) > 64:
+            return None
+        with self._session() as s:
+            row = s.get(SweepRow, sweep_id)
+            if row is None:
+                return None
+            ids = json.loads(row.job_ids_json)
+            jobs = {r.id: r for r in s.scalars(select(JobRow).where(JobRow.id.in_(ids)))}
+        return {
+            "id": row.id,
+            "created_at": _iso(row.created_at),
+            "definition": json.loads(row.definition_json),
+            "parameters": json.loads(row.parameters_json),
+            "job_ids": ids,
+            "jobs": [jobs[i] for i in ids if i in jobs],
+        }
+
+
+def _sqlite_pragmas(dbapi_connection, _record) -> None:
+    cur = dbapi_connection.cursor()
+    cur.execute("PRAGMA journal_mode=WAL")
+    cur.execute("PRAGMA synchronous=FULL")
+    cur.execute("PRAGMA busy_timeout=30000")
+    cur.close()
