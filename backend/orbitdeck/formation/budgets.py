@@ -80,8 +80,9 @@ def dv_per_axis(traj: Trajectory) -> np.ndarray:
     return np.sum([segment_impulse(s) for s in traj.segments], axis=0)
 
 
-def dv_gimballed(traj: Trajectory, samples_per_period: int = 400, max_samples: int = 2_000_000) -> float:
-    """∫|a| dt [m/s] for a single steerable thruster (beyond the paper), by trapezoid quadrature."""
+def dv_gimballed(traj: Trajectory, samples_per_period: int = 2000, max_samples: int = 2_000_000) -> float:
+    """∫|a| dt [m/s] for a single steerable thruster (beyond the paper), by trapezoid quadrature
+    (|a| has kinks where it touches zero, so the error is O(h^2): ~1e-8 relative at 2000 samples per period)."""
     total = 0.0
     for seg in traj.segments:
         L = seg.t_end - seg.t_start

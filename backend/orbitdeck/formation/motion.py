@@ -103,7 +103,10 @@ class Trajectory:
         return np.clip(np.searchsorted(starts, t, side="right") - 1, 0, len(self.segments) - 1)
 
     def _piecewise(self, t, method: str) -> np.ndarray:
-        t = np.atleast_1d(np.asarray(t, dtype=float))
+        """Evaluate per segment; a scalar time gives shape (3,), an array of N times (N, 3)."""
+        if np.ndim(t) == 0:
+            return self._piecewise(np.array([t], dtype=float), method)[0]
+        t = np.asarray(t, dtype=float)
         out = np.empty((len(t), 3))
         idx = self._index(t)
         for k, seg in enumerate(self.segments):

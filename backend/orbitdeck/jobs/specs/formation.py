@@ -85,11 +85,12 @@ def _allowed_range(info) -> str:
     return f"allowed {lo or ''}value{hi or ''}"
 
 
-def _with_ranges(exc: ValidationError, law: str | None, root: type | None = None) -> ValidationError:
-    """Append each numeric field's full allowed range (and unit, from its description) to bound errors."""
+def _with_ranges(exc: ValidationError, law: str | None, root: type | None = None, prefix: tuple = ()) -> ValidationError:
+    """Append each numeric field's full allowed range (and unit, from its description) to bound errors;
+    ``prefix`` is prepended to every error location."""
     errors = []
     for e in exc.errors(include_url=False):
-        detail = {"type": e["type"], "loc": e["loc"], "input": e.get("input")}
+        detail = {"type": e["type"], "loc": (*prefix, *e["loc"]), "input": e.get("input")}
         if e.get("ctx"):
             detail["ctx"] = e["ctx"]
         msg = e["msg"].removeprefix("Value error, ")
@@ -100,7 +101,7 @@ def _with_ranges(exc: ValidationError, law: str | None, root: type | None = None
                 unit = (info.description or "").split("[")[-1].split("]")[0] if "[" in (info.description or "") else ""
                 msg = f"{msg}; {rng}" + (f" [{unit}]" if unit and rng else "")
         if e["type"] in BOUND_ERRORS or e["type"] in ("value_error", "formation_value"):
-            detail = {"type": PydanticCustomError("formation_value", msg), "loc": e["loc"], "input": e.get("input")}
+            detail = {"type": PydanticCustomError("formation_value", msg), "loc": detail["loc"], "input": e.get("input")}
         errors.append(detail)
     return ValidationError.from_exception_data("FormationSpec", errors)
 
@@ -398,11 +399,7 @@ class FormationSpec(StrictModel):
         try:
             params = model.model_validate(raw or {})
         except ValidationError as exc:
-            errors = []
-            for e in _with_ranges(exc, None, model).errors(include_url=False):
-                errors.append({"type": PydanticCustomError("formation_value", e["msg"]),
-                               "loc": ("params", *e["loc"]), "input": e.get("input")})
-            raise ValidationError.from_exception_data("FormationSpec", errors) from None
+            raise _with_ranges(exc, None, model, prefix=("params",)) from None
         return {**data, "params": params}
 
     @model_validator(mode="wrap")
