@@ -82,6 +82,14 @@ class ResultFiles:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
 
+    def remove_partial_writes(self) -> int:
+        """Delete temporary folders left by writers killed mid-write (call before workers start)."""
+        count = 0
+        for tmp in self.root.glob("*/.*.tmp-*"):
+            shutil.rmtree(tmp, ignore_errors=True)
+            count += 1
+        return count
+
     def folder(self, key: str) -> Path:
         if not key or not key.isalnum():
             raise ValueError(f"bad result key {key!r}")

@@ -51,6 +51,7 @@ class JobService:
         self.code_version = code_version()
 
     def start(self) -> None:
+        self.results.remove_partial_writes()
         self.executor.start(self.store.recover())
 
     def stop(self) -> None:
