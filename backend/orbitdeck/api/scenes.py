@@ -1,0 +1,378 @@
+"""3-D scene recordings (``.viser`` files) of job results, played back by viser's own client.
+
+``scene_recording(result)`` builds the scene on a throw-away :class:`viser.ViserServer`
+(loopback, free port, no browser), records it with ``get_scene_serializer()`` and returns
+the bytes that ``/vendor/viser/index.html?playbackPath=...`` plays back without a live
+Python session (issue 6 §4).
+
+Lunar results (kinds ``propagate`` and ``control``) are drawn in megametres (1 unit = 1000 km)
+in the mean selenographic (rotating) frame: the Moon (R = 1737.4 km) with a 30° latitude /
+longitude grid and the selenographic axes, the orbit trail coloured by thrust magnitude,
+thrust vectors along the path, Earth and Sun directions and an animated spacecraft marker
+whose label gives mission time. The inertial-frame trail is recorded too (hidden; toggle
+it in the viewer's scene tree). Formation results are drawn in the Clohessy-Wiltshire frame
+(x radial, y along-track, z cross-track; Arnot & McInnes), scaled so the relative orbit
+spans a few units, with the grid cell size stated in metres.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import threading
+
+import numpy as np
+
+MOON_RADIUS_KM = 1737.4
+KM_PER_UNIT = 1000.0  # lunar scenes are drawn in megametres
+MAX_TRAIL_POINTS = 3000
+MAX_ARROWS = 120
+ANIMATION_FRAMES = 240
+FRAME_SECONDS = 0.1  # 240 frames -> a 24 s loop in the viewer
+
+_VIRIDIS = np.array(
+    [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]], dtype=float
+)
+_QUIET_LOCK = threading.Lock()
+
+
+def scene_recording(result: dict) -> bytes:
+    """The ``.viser`` recording of a job result (lunar orbit or CW formation)."""
+    if "r_rel_m" in result:
+        builder = _formation_scene
+    elif "r_rotating_km" in result or "r_inertial_km" in result:
+        builder = _lunar_scene
+    else:
+        raise ValueError("result has neither r_rotating_km/r_inertial_km (lunar) nor r_rel_m (formation)")
+    server = _start_server()
+    try:
+        return builder(server, result)
+    finally:
+        with _quiet():
+            server.stop()
+
+
+# --- helpers -------------------------------------------------------------------------------
+
+
+@contextlib.contextmanager
+def _quiet():
+    """viser prints a banner through rich on start/stop; keep the service log clean."""
+    import rich
+
+    with _QUIET_LOCK:
+        console = rich.get_console()
+        was = console.quiet
+        console.quiet = True
+        try:
+            yield
+        finally:
+            console.quiet = was
+
+
+def _start_server():
+    import viser
+
+    with _quiet():
+        return viser.ViserServer(host="127.0.0.1", port=0, verbose=False)
+
+
+def downsample_indices(n: int, max_points: int = MAX_TRAIL_POINTS) -> np.ndarray:
+    """At most ``max_points`` evenly spread indices into ``range(n)``, first and last kept."""
+    if n <= max_points:
+        return np.arange(n)
+    return np.unique(np.linspace(0, n - 1, max_points).round().astype(int))
+
+
+def colormap(values: np.ndarray, vmin: float, vmax: float) -> np.ndarray:
+    """Viridis-like uint8 colours for ``values`` scaled to ``[vmin, vmax]``."""
+    span = vmax - vmin if vmax > vmin else 1.0
+    x = np.clip((np.asarray(values, dtype=float) - vmin) / span, 0.0, 1.0) * (len(_VIRIDIS) - 1)
+    lo = np.minimum(np.floor(x).astype(int), len(_VIRIDIS) - 2)
+    frac = (x - lo)[:, None]
+    return (_VIRIDIS[lo] * (1 - frac) + _VIRIDIS[lo + 1] * frac).astype(np.uint8)
+
+
+def _segments(points: np.ndarray) -> np.ndarray:
+    """Consecutive points as (N-1, 2, 3) line segments."""
+    return np.stack([points[:-1], points[1:]], axis=1)
+
+
+def _segment_colors(point_colors: np.ndarray) -> np.ndarray:
+    return np.stack([point_colors[:-1], point_colors[1:]], axis=1)
+
+
+def _array(result: dict, key: str, n: int | None = None) -> np.ndarray | None:
+    value = result.get(key)
+    if value is None:
+        return None
+    arr = np.asarray(value, dtype=float)
+    if n is not None and (arr.ndim == 0 or arr.shape[0] != n):
+        return None
+    return arr
+
+
+def _rtn_to_frame(u_rtn: np.ndarray, r: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """Radial / transverse / normal components to the frame of ``r`` and ``v``."""
+    rhat = r / np.linalg.norm(r, axis=1, keepdims=True)
+    h = np.cross(r, v)
+    nhat = h / np.linalg.norm(h, axis=1, keepdims=True)
+    that = np.cross(nhat, rhat)
+    return u_rtn[:, :1] * rhat + u_rtn[:, 1:2] * that + u_rtn[:, 2:3] * nhat
+
+
+def _arrow_indices(mag: np.ndarray, count: int) -> np.ndarray:
+    idx = downsample_indices(len(mag), count)
+    if mag.max(initial=0.0) <= 0.0:
+        return idx[:0]
+    return idx[mag[idx] > 0.01 * mag.max()]
+
+
+def _format_days(t_s: float) -> str:
+    return f"t = {t_s / 86400.0:.3f} d"
+
+
+# --- lunar scene ---------------------------------------------------------------------------
+
+
+def _add_moon(scene) -> None:
+    radius = MOON_RADIUS_KM / KM_PER_UNIT
+    scene.add_icosphere("/moon/body", radius=radius, color=(168, 168, 160), subdivisions=5)
+    lines = []
+    lon = np.radians(np.linspace(0.0, 360.0, 145))
+    for lat_deg in range(-60, 90, 30):  # parallels
+        lat = math.radians(lat_deg)
+        ring = radius * 1.002 * np.stack(
+            [np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.full_like(lon, np.sin(lat))], axis=1
+        )
+        lines.append(_segments(ring))
+    lat = np.radians(np.linspace(-90.0, 90.0, 73))
+    for lon_deg in range(0, 360, 30):  # meridians
+        lo = math.radians(lon_deg)
+        arc = radius * 1.002 * np.stack(
+            [np.cos(lat) * np.cos(lo), np.cos(lat) * np.sin(lo), np.sin(lat)], axis=1
+        )
+        lines.append(_segments(arc))
+    scene.add_line_segments(
+        "/moon/grid", np.concatenate(lines), colors=(90, 90, 96), thickness=1.0, thickness_units="screen"
+    )
+    axis_len = 1.6 * radius
+    scene.add_arrows(
+        "/moon/selenographic_axes",
+        np.array([[[0, 0, 0], [axis_len, 0, 0]], [[0, 0, 0], [0, axis_len, 0]], [[0, 0, 0], [0, 0, axis_len]]]),
+        colors=np.array([[220, 50, 47], [60, 160, 60], [38, 110, 210]]),
+        shaft_radius=0.012,
+        head_radius=0.04,
+        head_length=0.1,
+    )
+    scene.add_label("/moon/label_x", "X (prime meridian)", position=(axis_len * 1.05, 0, 0))
+    scene.add_label("/moon/label_y", "Y (90° E)", position=(0, axis_len * 1.05, 0))
+    scene.add_label("/moon/label_z", "Z (north pole)", position=(0, 0, axis_len * 1.05))
+
+
+def _lunar_scene(server, result: dict) -> bytes:
+    t_s = np.asarray(result.get("t_s", []), dtype=float)
+    n = len(t_s)
+    if n < 2:
+        raise ValueError("result has fewer than two samples; nothing to draw")
+    idx = downsample_indices(n)
+    t = t_s[idx]
+    scene = server.scene
+    scene.set_up_direction("+z")
+    _add_moon(scene)
+
+    thrust = _array(result, "thrust_N", n)
+    thrust = None if thrust is None else thrust[idx]
+    u_rtn = _array(result, "u_rtn_kms2", n)
+    u_rot = _array(result, "u_rotating_kms2", n)
+
+    frames = {}
+    for frame in ("rotating", "inertial"):
+        r = _array(result, f"r_{frame}_km", n)
+        v = _array(result, f"v_{frame}_kms", n)
+        if r is None:
+            continue
+        r = r[idx]
+        v = v[idx] if v is not None else None
+        if frame == "rotating" and u_rot is not None:
+            u = u_rot[idx]
+        elif u_rtn is not None and v is not None:
+            u = _rtn_to_frame(u_rtn[idx], r, v)
+        else:
+            u = None
+        frames[frame] = (r / KM_PER_UNIT, u)
+    shown = "rotating" if "rotating" in frames else "inertial"
+
+    if thrust is not None and thrust.max(initial=0.0) > 0.0:
+        point_colors = colormap(thrust, 0.0, float(thrust.max()))
+        legend = f"trail colour: thrust 0 … {thrust.max():.4g} N (viridis)"
+    else:
+        point_colors = colormap(t, float(t[0]), float(t[-1]))
+        legend = f"trail colour: time 0 … {t[-1] / 86400.0:.2f} d (viridis); no thrust"
+
+    radius_max = 0.0
+    for frame, (r, u) in frames.items():
+        root = f"/{frame}_frame"
+        scene.add_frame(root, show_axes=False, visible=frame == shown)
+        scene.add_line_segments(
+            f"{root}/trail", _segments(r), colors=_segment_colors(point_colors), thickness=2.0,
+            thickness_units="screen",
+        )
+        radius_max = max(radius_max, float(np.linalg.norm(r, axis=1).max()))
+        if u is not None:
+            mag = np.linalg.norm(u, axis=1)
+            sel = _arrow_indices(mag, MAX_ARROWS)
+            if len(sel):
+                length = 0.25 * mag[sel] / mag.max()
+                tips = r[sel] + u[sel] / mag[sel, None] * length[:, None]
+                scene.add_arrows(
+                    f"{root}/thrust_vectors", np.stack([r[sel], tips], axis=1), colors=(230, 120, 20),
+                    shaft_radius=0.006, head_radius=0.018, head_length=0.04,
+                )
+    scene.add_label("/legend", legend, position=(0, 0, -1.9 * MOON_RADIUS_KM / KM_PER_UNIT))
+
+    earth = _array(result, "earth_dir_rotating", n)
+    sun = _array(result, "sun_dir_rotating", n)
+    body_arrows = {}
+    if shown == "rotating":
+        for name, dirs, color, length in (("earth", earth, (40, 120, 255), 2.6), ("sun", sun, (255, 190, 0), 3.0)):
+            if dirs is None:
+                continue
+            d = dirs[idx]
+            tip = d[0] * length
+            arrow = scene.add_arrows(
+                f"/{name}_direction", np.array([[[0.0, 0.0, 0.0], tip]]), colors=color,
+                shaft_radius=0.02, head_radius=0.06, head_length=0.15,
+            )
+            label = scene.add_label(f"/{name}_label", name.capitalize(), position=tuple(tip * 1.05))
+            body_arrows[name] = (arrow, label, d, length)
+
+    camera_distance = max(2.2 * radius_max, 4.0)
+    server.initial_camera.position = (camera_distance * 0.75, -camera_distance * 0.75, camera_distance * 0.5)
+    server.initial_camera.look_at = (0.0, 0.0, 0.0)
+    server.initial_camera.far = 50.0 * camera_distance
+
+    r_anim, u_anim = frames[shown]
+    serializer = server.get_scene_serializer()
+    marker = scene.add_icosphere("/spacecraft", radius=0.03, color=(255, 255, 255), position=tuple(r_anim[0]))
+    time_label = scene.add_label("/spacecraft/time", _format_days(t[0]), position=(0.05, 0.0, 0.05))
+    thrust_arrow = None
+    if u_anim is not None:
+        thrust_arrow = scene.add_arrows(
+            "/spacecraft_thrust", np.zeros((1, 2, 3)), colors=(255, 80, 40),
+            shaft_radius=0.01, head_radius=0.03, head_length=0.06,
+        )
+    u_max = float(np.linalg.norm(u_anim, axis=1).max()) if u_anim is not None else 0.0
+    for k in downsample_indices(len(t), ANIMATION_FRAMES):
+        marker.position = tuple(r_anim[k])
+        text = _format_days(t[k])
+        if thrust is not None:
+            text += f"   |F| = {thrust[k]:.4f} N"
+        time_label.text = text
+        if thrust_arrow is not None and u_max > 0.0:
+            tip = r_anim[k] + u_anim[k] / u_max * 0.4
+            thrust_arrow.points = np.array([[r_anim[k], tip]], dtype=np.float32)
+        for arrow, label, d, length in body_arrows.values():
+            tip = d[k] * length
+            arrow.points = np.array([[[0.0, 0.0, 0.0], tip]], dtype=np.float32)
+            label.position = tuple(tip * 1.05)
+        serializer.insert_sleep(FRAME_SECONDS)
+    return serializer.serialize()
+
+
+# --- formation scene -------------------------------------------------------------------------
+
+
+def _nice_step(length: float) -> float:
+    """1, 2 or 5 times a power of ten near ``length / 4`` (a grid cell)."""
+    raw = max(length / 4.0, 1e-9)
+    power = 10.0 ** math.floor(math.log10(raw))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if raw <= m * power:
+            return m * power
+    return 10.0 * power
+
+
+def _formation_scene(server, result: dict) -> bytes:
+    t_s = np.asarray(result.get("t_s", []), dtype=float)
+    n = len(t_s)
+    if n < 2:
+        raise ValueError("result has fewer than two samples; nothing to draw")
+    idx = downsample_indices(n)
+    t = t_s[idx]
+    r_m = np.asarray(result["r_rel_m"], dtype=float)[idx]
+    extent_m = max(float(np.abs(r_m).max()), 1e-6)
+    scale = 2.0 / extent_m  # scene units per metre: the orbit spans about +-2 units
+    r = r_m * scale
+    scene = server.scene
+    scene.set_up_direction("+z")
+
+    cell_m = _nice_step(2.0 * extent_m)
+    scene.add_grid(
+        "/cw_grid", width=4.4, height=4.4, plane="xy", cell_size=cell_m * scale, section_size=5 * cell_m * scale,
+        cell_color=(210, 210, 210), section_color=(150, 150, 150),
+    )
+    axis_len = 2.4
+    scene.add_arrows(
+        "/cw_axes",
+        np.array([[[0, 0, 0], [axis_len, 0, 0]], [[0, 0, 0], [0, axis_len, 0]], [[0, 0, 0], [0, 0, axis_len]]]),
+        colors=np.array([[220, 50, 47], [60, 160, 60], [38, 110, 210]]),
+        shaft_radius=0.01, head_radius=0.035, head_length=0.09,
+    )
+    scene.add_label("/cw_label_x", "x radial", position=(axis_len * 1.04, 0, 0))
+    scene.add_label("/cw_label_y", "y along-track", position=(0, axis_len * 1.04, 0))
+    scene.add_label("/cw_label_z", "z cross-track", position=(0, 0, axis_len * 1.04))
+    scene.add_box("/target", dimensions=(0.12, 0.12, 0.12), color=(200, 200, 210))
+    scene.add_label("/target_label", "target (CW origin)", position=(0.1, 0.1, 0.1))
+
+    a_mag = _array(result, "a_mag_ms2", n)
+    a_cmd = _array(result, "a_cmd_ms2", n)
+    a_mag = a_mag[idx] if a_mag is not None else None
+    a_cmd = a_cmd[idx] if a_cmd is not None else None
+    if a_mag is not None and a_mag.max(initial=0.0) > 0.0:
+        colors = colormap(a_mag, 0.0, float(a_mag.max()))
+        legend = f"trail colour: |a| 0 … {a_mag.max():.4g} m/s² (viridis); grid cell = {cell_m:g} m"
+    else:
+        colors = colormap(t, float(t[0]), float(t[-1]))
+        legend = f"trail colour: time 0 … {t[-1]:.0f} s (viridis); grid cell = {cell_m:g} m"
+    scene.add_line_segments(
+        "/chaser_trail", _segments(r), colors=_segment_colors(colors), thickness=2.5, thickness_units="screen"
+    )
+    scene.add_label("/legend", legend, position=(0, 0, -2.2))
+    a_max = 0.0
+    if a_cmd is not None:
+        mag = np.linalg.norm(a_cmd, axis=1)
+        a_max = float(mag.max(initial=0.0))
+        sel = _arrow_indices(mag, MAX_ARROWS)
+        if len(sel):
+            tips = r[sel] + a_cmd[sel] / a_max * 0.35
+            scene.add_arrows(
+                "/thrust_vectors", np.stack([r[sel], tips], axis=1), colors=(230, 120, 20),
+                shaft_radius=0.006, head_radius=0.02, head_length=0.045,
+            )
+    sun = _array(result, "sun_dir", n)
+    sun = sun[idx] if sun is not None else None
+    sun_arrow = sun_label = None
+    if sun is not None:
+        sun_arrow = scene.add_arrows(
+            "/sun_direction", np.array([[[0.0, 0.0, 0.0], sun[0] * 2.0]]), colors=(255, 190, 0),
+            shaft_radius=0.015, head_radius=0.05, head_length=0.12,
+        )
+        sun_label = scene.add_label("/sun_label", "Sun", position=tuple(sun[0] * 2.1))
+
+    server.initial_camera.position = (4.0, -4.0, 3.0)
+    server.initial_camera.look_at = (0.0, 0.0, 0.0)
+    serializer = server.get_scene_serializer()
+    marker = scene.add_icosphere("/chaser", radius=0.05, color=(255, 255, 255), position=tuple(r[0]))
+    time_label = scene.add_label("/chaser/time", f"t = {t[0]:.0f} s", position=(0.06, 0.0, 0.06))
+    for k in downsample_indices(len(t), ANIMATION_FRAMES):
+        marker.position = tuple(r[k])
+        text = f"t = {t[k]:.0f} s"
+        if a_mag is not None:
+            text += f"   |a| = {a_mag[k]:.3g} m/s²"
+        time_label.text = text
+        if sun_arrow is not None:
+            sun_arrow.points = np.array([[[0.0, 0.0, 0.0], sun[k] * 2.0]], dtype=np.float32)
+            sun_label.position = tuple(sun[k] * 2.1)
+        serializer.insert_sleep(FRAME_SECONDS)
+    return serializer.serialize()

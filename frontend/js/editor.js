@@ -1,0 +1,511 @@
+// The scenario editor page (GET /): preset picker, generated spec form, run with live progress,
+// results, 3-D view, compare / sweeps and this browser's jobs list.
+
+import { api, urls, ApiError } from "./api.js";
+import { SpecForm, el } from "./schema_form.js";
+import { jobIds, sweepIds, watchJob, when, runSeconds, ACTIVE } from "./jobs.js";
+import { loadResult, showError, warmUpPlotly, PLOT_POINTS } from "./results_view.js";
+import { showScene, clearScene } from "./viewer3d.js";
+import { availableQuantities, drawCompare, scalarTable, QUANTITIES, SCALARS } from "./compare.js";
+import { fmt } from "./units.js";
+
+const $ = (id) => document.getElementById(id);
+const META_KEYS = ["title", "source", "notes"];
+const DRAFT_KEY = "orbitdeck.draft";
+const SAVED_KEY = "orbitdeck.saved";
+export const FORK_KEY = "orbitdeck.fork";
+const COMPARE_POINTS = 2000;
+
+const state = {
+  form: null, presets: [], current: null, watcher: null, statuses: new Map(), pendingScene: null,
+  compareSelection: new Set(), resultCache: new Map(), pollTimer: null,
+};
+window.orbitdeck = Object.assign(window.orbitdeck || {}, { state, progressLog: [] });
+
+// --- progress and messages ----------------------------------------------------------------
+
+function setMessage(text, isError = false) {
+  const m = $("run-message");
+  m.textContent = text;
+  m.classList.toggle("error", isError);
+}
+
+function setProgress(fraction, status) {
+  const pct = Math.max(0, Math.min(100, 100 * (fraction || 0)));
+  const bar = $("progress");
+  $("progress-fill").style.width = `${pct}%`;
+  bar.setAttribute("aria-valuenow", pct.toFixed(1));
+  bar.dataset.progress = (pct / 100).toFixed(4);
+  bar.dataset.status = status || "";
+  bar.classList.toggle("done", status === "succeeded");
+  bar.classList.toggle("failed", status === "failed" || status === "cancelled");
+  $("progress-text").textContent = `${pct.toFixed(0)} %`;
+  window.orbitdeck.progressLog.push({ t: performance.now(), progress: pct / 100, status });
+}
+
+// --- spec helpers ---------------------------------------------------------------------------
+
+function stripMeta(spec) {
+  const out = { ...spec };
+  for (const k of META_KEYS) delete out[k];
+  return out;
+}
+
+function loadSpec(spec, { source = "" } = {}) {
+  const kind = spec.kind && state.form.kinds.has(spec.kind) ? spec.kind : [...state.form.kinds.keys()][0];
+  if (spec.kind && !state.form.kinds.has(spec.kind)) setMessage(`This service has no job kind "${spec.kind}"; allowed: ${[...state.form.kinds.keys()].join(", ")}.`, true);
+  $("kind-select").value = kind;
+  state.form.render(kind, stripMeta(spec));
+  refreshSweepPaths();
+  saveDraft();
+  if (source) setMessage(source);
+}
+
+function saveDraft() {
+  try { localStorage.setItem(DRAFT_KEY, JSON.stringify(state.form.get())); } catch { /* storage full or off */ }
+}
+
+function savedSpecs() { try { return JSON.parse(localStorage.getItem(SAVED_KEY) || "{}"); } catch { return {}; } }
+
+function refreshSaved() {
+  const sel = $("saved-select");
+  const names = Object.keys(savedSpecs()).sort();
+  sel.replaceChildren(el("option", { value: "", text: names.length ? "saved…" : "nothing saved" }), ...names.map((n) => el("option", { value: n, text: n })));
+}
+
+function download(name, text, type = "application/json") {
+  const a = el("a", { href: URL.createObjectURL(new Blob([text], { type })), download: name });
+  document.body.append(a); a.click(); a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
+}
+
+// --- presets ------------------------------------------------------------------------------
+
+function fillPresets() {
+  const sel = $("preset-select");
+  const byKind = new Map();
+  for (const p of state.presets) { if (!byKind.has(p.kind)) byKind.set(p.kind, []); byKind.get(p.kind).push(p); }
+  for (const [kind, list] of byKind) {
+    sel.append(el("optgroup", { label: kind }, list.map((p) => el("option", { value: p.name, text: p.title ? `${p.title}  ·  ${p.name}` : p.name }))));
+  }
+}
+
+function pickPreset(name) {
+  const p = state.presets.find((x) => x.name === name);
+  $("preset-meta").textContent = p ? [p.source, p.notes].filter(Boolean).join(" — ") || p.name : "";
+  if (p) loadSpec(p.spec, { source: `Loaded preset ${p.name}.` });
+}
+
+// --- running ------------------------------------------------------------------------------
+
+async function run() {
+  const form = state.form;
+  const errors = form.validate();
+  if (errors.length) {
+    errors[0].field?.focus();
+    setMessage(`Not submitted: ${errors.length} field${errors.length > 1 ? "s" : ""} out of range or missing (${errors[0].path}: ${errors[0].msg}).`, true);
+    return;
+  }
+  const spec = form.get();
+  $("run-button").disabled = true;
+  setMessage("Submitting…");
+  try {
+    const accepted = await api.submit(spec);
+    jobIds.add(accepted.id);
+    setMessage(`Job ${accepted.id} queued.`);
+    follow(accepted.id, spec.name || $("preset-select").value || spec.kind);
+    refreshJobs();
+  } catch (err) {
+    if (err instanceof ApiError && err.fieldErrors.length) {
+      const { placed, unplaced } = form.showServerErrors(err.fieldErrors);
+      setMessage(`The service refused the spec: ${[...placed, ...unplaced].map((e) => `${e.path}: ${e.msg}`).join("; ")}`, true);
+    } else {
+      setMessage(`Could not submit: ${err.message}`, true);
+    }
+  } finally {
+    $("run-button").disabled = false;
+  }
+}
+
+function follow(id, label) {
+  state.watcher?.stop?.();
+  state.current = id;
+  $("cancel-button").disabled = false;
+  setProgress(0, "queued");
+  const watcher = watchJob(id, (s) => {
+    if (state.current !== id) return;
+    if (typeof s.progress === "number") setProgress(s.progress, s.status);
+    if (s.status) setMessage(`${label}: ${s.status}${s.message ? ` — ${s.message}` : ""}`);
+  });
+  state.watcher = watcher;
+  watcher.then(async (final) => {
+    if (state.current !== id) return;
+    $("cancel-button").disabled = true;
+    refreshJobs();
+    if (final.status === "succeeded") {
+      setProgress(1, "succeeded");
+      setMessage(`${label}: succeeded${final.message ? ` — ${final.message}` : ""}.`);
+      openResult(id, final);
+    } else {
+      setProgress(final.progress ?? 0, final.status);
+      setMessage(`${label}: ${final.status}${final.error?.msg ? ` — ${final.error.msg}` : ""}`, final.status === "failed");
+      showResultHead(id, final);
+      if (final.status === "failed") showError($("result-body"), "The job failed.", final.error || {});
+      else $("result-body").replaceChildren(el("p", { class: "empty", text: `Job ${final.status}.` }));
+      selectTab("tab-results");
+    }
+  });
+}
+
+async function cancel() {
+  if (!state.current) return;
+  try { await api.cancel(state.current); setMessage(`Cancel requested for ${state.current}.`); } catch (err) { setMessage(`Cancel failed: ${err.message}`, true); }
+}
+
+// --- results ------------------------------------------------------------------------------
+
+function showResultHead(id, status) {
+  $("result-head").hidden = false;
+  $("result-title").textContent = status.name || status.spec?.name || `${status.kind || "job"} ${id}`;
+  const badge = $("result-status");
+  badge.textContent = status.status;
+  badge.className = `badge ${status.status}`;
+  $("result-id").textContent = `job ${id}`;
+  $("share-url").hidden = true; $("copy-share").hidden = true;
+  $("share-button").disabled = status.status !== "succeeded";
+  updateExportLink();
+}
+
+function updateExportLink() {
+  const fmtSel = $("export-select").value;
+  $("export-link").href = state.shown ? urls.jobExport(state.shown, fmtSel) : "#";
+}
+
+async function openResult(id, status) {
+  state.shown = id;
+  location.hash = `job=${id}`;
+  if (!status) { try { status = await api.job(id); } catch (err) { showError($("result-body"), `Job ${id} is not available.`, err); return; } }
+  showResultHead(id, status);
+  selectTab("tab-results");
+  if (status.status !== "succeeded") {
+    $("result-body").replaceChildren(el("p", { class: "empty", text: `Job ${id} is ${status.status}; its result appears here when it succeeds.` }));
+    return;
+  }
+  state.pendingScene = urls.jobScene(id);
+  if (!$("panel-3d").hidden) mountScene();
+  else clearScene($("viewer"), "Open this tab to load the 3-D scene of the shown result.");
+  try {
+    const { result } = await loadResult($("result-body"), () => api.result(id, PLOT_POINTS), { status });
+    state.resultCache.set(id, result);
+  } catch (err) {
+    showError($("result-body"), `Could not load the result of ${id}.`, err);
+  }
+}
+
+function mountScene() {
+  const viewer = $("viewer");
+  if (!state.pendingScene) return;
+  const existing = viewer.querySelector("iframe");
+  if (existing && existing.dataset.sceneUrl === state.pendingScene) return;
+  showScene(viewer, state.pendingScene);
+}
+
+async function share() {
+  if (!state.shown) return;
+  try {
+    const s = await api.share(state.shown);
+    const full = new URL(s.url, location.origin).href;
+    const input = $("share-url");
+    input.value = full; input.hidden = false; $("copy-share").hidden = false;
+    input.focus(); input.select();
+    setMessage(`Share link created: ${full}`);
+  } catch (err) { setMessage(`Could not create a share link: ${err.message}`, true); }
+}
+
+// --- jobs list ------------------------------------------------------------------------------
+
+async function refreshJobs() {
+  const ids = jobIds.all();
+  $("jobs-count").textContent = ids.length ? `(${ids.length})` : "";
+  let statuses = [];
+  try { statuses = await api.jobs(ids); } catch { /* service down: keep the old table */ }
+  for (const s of statuses) state.statuses.set(s.id, s);
+  renderJobs(ids);
+  renderCompareJobs(ids);
+  clearTimeout(state.pollTimer);
+  if (statuses.some((s) => ACTIVE.has(s.status))) state.pollTimer = setTimeout(refreshJobs, 2000);
+}
+
+function jobLabel(s, id) { return s?.name || s?.spec?.name || `${s?.kind || "job"} ${id.slice(0, 8)}`; }
+
+function renderJobs(ids) {
+  const container = $("jobs-table");
+  if (!ids.length) { container.replaceChildren(el("p", { class: "empty", text: "No jobs from this browser yet." })); return; }
+  const rows = ids.map((id) => {
+    const s = state.statuses.get(id);
+    const status = s?.status || "unknown";
+    const secs = s ? runSeconds(s) : null;
+    return el("tr", { class: id === state.shown ? "selected" : "" },
+      el("td", {}, el("button", { type: "button", class: "link", text: jobLabel(s, id), onclick: () => openResult(id) })),
+      el("td", { text: s?.kind || "—" }),
+      el("td", {}, el("span", { class: `badge ${status}`, text: status })),
+      el("td", { class: "num", text: s ? `${fmt(100 * (s.progress || 0), 3)} %` : "—" }),
+      el("td", { text: when(s?.created_at) }),
+      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 3)} s` }),
+      el("td", { class: "num", text: id }),
+      el("td", {},
+        s && ACTIVE.has(status) ? el("button", { type: "button", class: "small danger", text: "Cancel", onclick: async () => { await api.cancel(id).catch(() => {}); refreshJobs(); } }) : null,
+        el("button", { type: "button", class: "small", text: "Edit spec", disabled: !s?.spec, onclick: () => s?.spec && loadSpec(s.spec, { source: `Spec of job ${id} loaded into the editor.` }) }),
+        el("button", { type: "button", class: "small", text: "Remove", title: "Forget this job in this browser", onclick: () => { jobIds.remove(id); refreshJobs(); } })));
+  });
+  container.replaceChildren(el("table", { class: "data-table", id: "jobs-list" },
+    el("thead", {}, el("tr", {}, ["job", "kind", "status", "progress", "created", "run time", "id", ""].map((h) => el("th", { scope: "col", text: h })))),
+    el("tbody", {}, rows)));
+}
+
+// --- compare and sweeps -------------------------------------------------------------------
+
+function renderCompareJobs(ids) {
+  const done = ids.filter((id) => state.statuses.get(id)?.status === "succeeded");
+  const container = $("compare-jobs");
+  if (!done.length) { container.replaceChildren(el("p", { class: "empty", text: "Finished jobs of this browser can be overlaid here." })); return; }
+  container.replaceChildren(el("table", { class: "data-table" },
+    el("thead", {}, el("tr", {}, ["overlay", "job", "kind", "id"].map((h) => el("th", { scope: "col", text: h })))),
+    el("tbody", {}, done.map((id) => {
+      const s = state.statuses.get(id);
+      const box = el("input", { type: "checkbox", "aria-label": `overlay ${jobLabel(s, id)}`, "data-job": id });
+      box.checked = state.compareSelection.has(id);
+      box.addEventListener("change", () => { if (box.checked) state.compareSelection.add(id); else state.compareSelection.delete(id); });
+      return el("tr", {}, el("td", {}, box), el("td", { text: jobLabel(s, id) }), el("td", { text: s.kind }), el("td", { class: "num", text: id }));
+    }))));
+}
+
+async function cachedResult(id) {
+  if (!state.resultCache.has(`${id}:c`)) state.resultCache.set(`${id}:c`, await api.result(id, COMPARE_POINTS));
+  return state.resultCache.get(`${id}:c`);
+}
+
+async function compare() {
+  const msg = $("compare-message");
+  const sweepId = $("compare-sweep").value;
+  let entries = [];
+  let paramLabel = "parameter";
+  try {
+    if (sweepId) {
+      const sweep = await api.sweep(sweepId);
+      const ids = sweep.job_ids || [];
+      msg.textContent = `Sweep ${sweepId}: ${sweep.status}, ${ids.length} jobs.`;
+      const statuses = await api.jobs(ids);
+      const ok = new Set(statuses.filter((s) => s.status === "succeeded").map((s) => s.id));
+      for (let k = 0; k < ids.length; k++) {
+        if (!ok.has(ids[k])) continue;
+        const params = sweep.parameters?.[k] || {};
+        const [path, value] = Object.entries(params)[0] || ["", null];
+        paramLabel = path || paramLabel;
+        entries.push({ label: path ? `${path.split(".").pop()} = ${fmt(value, 6)}` : ids[k], result: await cachedResult(ids[k]), param: typeof value === "number" ? value : undefined });
+      }
+    } else {
+      for (const id of state.compareSelection) entries.push({ label: jobLabel(state.statuses.get(id), id), result: await cachedResult(id) });
+    }
+  } catch (err) { msg.textContent = `Could not load: ${err.message}`; return; }
+  if (!entries.length) { msg.textContent = sweepId ? "No finished jobs in this sweep yet." : "Tick at least one finished job (or choose a sweep)."; return; }
+  const qs = availableQuantities(entries.map((e) => e.result));
+  const qSel = $("compare-quantity");
+  const wanted = qSel.value;
+  qSel.replaceChildren(...qs.map((q) => el("option", { value: q.key, text: q.label })));
+  qSel.value = qs.some((q) => q.key === wanted) ? wanted : qs[0]?.key;
+  if (!qSel.value) { msg.textContent = "These results have no common history to overlay."; return; }
+  $("compare-card").hidden = false;
+  $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId}, ${SCALARS[$("compare-scalar").value].label} vs ${paramLabel}` : ""}`;
+  await drawCompare($("compare-plot"), entries, qSel.value, { paramLabel, scalar: $("compare-scalar").value });
+  $("compare-table").replaceChildren(scalarTable(entries));
+  msg.textContent = `${entries.length} job${entries.length > 1 ? "s" : ""} overlaid.`;
+}
+
+function refreshSweepPaths() {
+  const sel = $("sweep-path");
+  const old = sel.value;
+  sel.replaceChildren(...state.form.numericPaths().map((p) => el("option", { value: p.path, text: p.label })));
+  const preferred = ["controller.weights.w3", "controller.w3", "weights.w3"].find((p) => [...sel.options].some((o) => o.value === p));
+  sel.value = [...sel.options].some((o) => o.value === old) ? old : preferred || sel.options[0]?.value || "";
+}
+
+async function refreshSweeps() {
+  const sel = $("compare-sweep");
+  const old = sel.value;
+  sel.replaceChildren(el("option", { value: "", text: "— selected jobs —" }), ...sweepIds.all().map((id) => el("option", { value: id, text: `sweep ${id}` })));
+  sel.value = old;
+}
+
+async function runSweep() {
+  const hint = $("sweep-hint");
+  const path = $("sweep-path").value;
+  const values = $("sweep-values").value.split(/[,;\s]+/).filter(Boolean).map(Number);
+  if (!path || !values.length || values.some((v) => !Number.isFinite(v))) { hint.textContent = "Give a parameter and a comma-separated list of numbers."; hint.classList.add("error"); return; }
+  const errors = state.form.validate();
+  if (errors.length) { hint.textContent = `Fix the scenario first: ${errors[0].path}: ${errors[0].msg}`; hint.classList.add("error"); return; }
+  hint.classList.remove("error");
+  try {
+    const s = await api.submitSweep({ base: state.form.get(), path, values });
+    sweepIds.add(s.id);
+    for (const id of s.job_ids || []) jobIds.add(id);
+    await refreshSweeps();
+    $("compare-sweep").value = s.id;
+    refreshJobs();
+    const poll = async () => {
+      const st = await api.sweep(s.id).catch(() => null);
+      if (!st) return;
+      hint.textContent = `Sweep ${s.id}: ${st.status}, ${fmt(100 * (st.progress || 0), 3)} % of ${s.job_ids.length} jobs.`;
+      if (ACTIVE.has(st.status)) setTimeout(poll, 1500);
+      else { refreshJobs(); compare(); }
+    };
+    poll();
+  } catch (err) {
+    if (err instanceof ApiError && err.fieldErrors.length) {
+      hint.textContent = `Refused: ${err.fieldErrors.map((e) => `${e.loc}: ${e.msg}`).join("; ")}`;
+    } else hint.textContent = `Could not start the sweep: ${err.message}`;
+    hint.classList.add("error");
+  }
+}
+
+// --- tabs ---------------------------------------------------------------------------------
+
+function selectTab(id) {
+  for (const tab of document.querySelectorAll("[role=tab]")) {
+    const on = tab.id === id;
+    tab.setAttribute("aria-selected", String(on));
+    tab.tabIndex = on ? 0 : -1;
+    $(tab.getAttribute("aria-controls")).hidden = !on;
+  }
+  if (id === "tab-3d") mountScene();
+  if (id === "tab-jobs") refreshJobs();
+}
+
+function wireTabs() {
+  const tabs = [...document.querySelectorAll("[role=tab]")];
+  for (const tab of tabs) {
+    tab.addEventListener("click", () => selectTab(tab.id));
+    tab.addEventListener("keydown", (ev) => {
+      const k = tabs.indexOf(tab);
+      let next = null;
+      if (ev.key === "ArrowRight") next = tabs[(k + 1) % tabs.length];
+      if (ev.key === "ArrowLeft") next = tabs[(k - 1 + tabs.length) % tabs.length];
+      if (ev.key === "Home") next = tabs[0];
+      if (ev.key === "End") next = tabs[tabs.length - 1];
+      if (next) { ev.preventDefault(); selectTab(next.id); next.focus(); }
+    });
+  }
+}
+
+// --- start --------------------------------------------------------------------------------
+
+function wire() {
+  $("preset-select").addEventListener("change", (ev) => pickPreset(ev.target.value));
+  $("kind-select").addEventListener("change", (ev) => {
+    const kind = ev.target.value;
+    const old = state.form.get();
+    const props = state.form.kinds.get(kind).properties || {};
+    const carried = Object.fromEntries(Object.entries(old).filter(([k]) => k in props && k !== "kind"));
+    state.form.render(kind, carried);
+    refreshSweepPaths();
+    saveDraft();
+  });
+  $("run-button").addEventListener("click", run);
+  $("validate-button").addEventListener("click", () => {
+    const errors = state.form.validate();
+    if (errors.length) { errors[0].field?.focus(); setMessage(`${errors.length} field${errors.length > 1 ? "s" : ""} need attention.`, true); }
+    else setMessage("All fields are within their allowed ranges (the service checks the cross-field rules on Run).");
+  });
+  $("cancel-button").addEventListener("click", cancel);
+  $("share-button").addEventListener("click", share);
+  $("copy-share").addEventListener("click", async () => {
+    const input = $("share-url");
+    try { await navigator.clipboard.writeText(input.value); setMessage("Share link copied."); } catch { input.select(); document.execCommand?.("copy"); }
+  });
+  $("export-select").addEventListener("change", updateExportLink);
+  $("refresh-jobs").addEventListener("click", refreshJobs);
+  $("compare-button").addEventListener("click", compare);
+  $("compare-quantity").addEventListener("change", compare);
+  $("compare-scalar").addEventListener("change", () => { if ($("compare-sweep").value) compare(); });
+  $("sweep-run").addEventListener("click", runSweep);
+  $("save-spec").addEventListener("click", () => {
+    const spec = state.form.get();
+    const name = $("save-name").value.trim() || spec.name || `${spec.kind} ${new Date().toISOString().slice(0, 16)}`;
+    const saved = savedSpecs(); saved[name] = spec;
+    localStorage.setItem(SAVED_KEY, JSON.stringify(saved));
+    refreshSaved(); $("saved-select").value = name;
+    setMessage(`Saved "${name}" in this browser.`);
+  });
+  $("load-spec").addEventListener("click", () => {
+    const name = $("saved-select").value;
+    const spec = savedSpecs()[name];
+    if (spec) loadSpec(spec, { source: `Loaded saved spec "${name}".` });
+  });
+  $("delete-spec").addEventListener("click", () => {
+    const name = $("saved-select").value; if (!name) return;
+    const saved = savedSpecs(); delete saved[name];
+    localStorage.setItem(SAVED_KEY, JSON.stringify(saved)); refreshSaved(); setMessage(`Deleted "${name}".`);
+  });
+  $("download-spec").addEventListener("click", () => {
+    const spec = state.form.get();
+    download(`${(spec.name || $("preset-select").value || spec.kind).replace(/[^\w.-]+/g, "_")}.json`, JSON.stringify(spec, null, 2));
+  });
+  $("upload-spec").addEventListener("change", async (ev) => {
+    const file = ev.target.files[0]; if (!file) return;
+    try { loadSpec(JSON.parse(await file.text()), { source: `Loaded ${file.name}.` }); }
+    catch (err) { setMessage(`${file.name} is not a JSON spec: ${err.message}`, true); }
+    ev.target.value = "";
+  });
+  document.addEventListener("keydown", (ev) => {
+    if ((ev.ctrlKey || ev.metaKey) && ev.key === "Enter") { ev.preventDefault(); run(); }
+  });
+  $("spec-form").addEventListener("submit", (ev) => { ev.preventDefault(); run(); });
+  wireTabs();
+}
+
+async function start() {
+  wire();
+  warmUpPlotly();
+  api.health().then((h) => {
+    const s = $("service-status"); s.classList.add("ok"); s.querySelector("span").textContent = `service ${h.version || "ok"}`;
+  }).catch(() => { const s = $("service-status"); s.classList.add("down"); s.querySelector("span").textContent = "service unreachable"; });
+  let schema;
+  try {
+    [schema, state.presets] = await Promise.all([api.schema(), api.presets().catch(() => [])]);
+  } catch (err) {
+    $("spec-form").replaceChildren(el("div", { class: "error-box", text: `Could not load the job schema: ${err.message}` }));
+    return;
+  }
+  state.form = new SpecForm($("spec-form"), schema, { onChange: saveDraft });
+  $("kind-select").replaceChildren(...[...state.form.kinds.keys()].map((k) => el("option", { value: k, text: k })));
+  fillPresets();
+  $("compare-quantity").replaceChildren(...Object.entries(QUANTITIES).map(([k, q]) => el("option", { value: k, text: q.label })));
+  $("compare-scalar").replaceChildren(...Object.entries(SCALARS).map(([k, q]) => el("option", { value: k, text: q.label })));
+  refreshSaved();
+  refreshSweeps();
+
+  let fork = null, draft = null;
+  try { fork = JSON.parse(localStorage.getItem(FORK_KEY) || "null"); } catch { /* none */ }
+  try { draft = JSON.parse(localStorage.getItem(DRAFT_KEY) || "null"); } catch { /* none */ }
+  if (fork && new URLSearchParams(location.search).has("fork")) {
+    localStorage.removeItem(FORK_KEY);
+    loadSpec(fork.spec, { source: `Forked from shared result ${fork.from}: edit and press Run.` });
+    history.replaceState(null, "", "/");
+  } else if (draft && draft.kind) {
+    loadSpec(draft, { source: "Restored the spec you were editing." });
+  } else {
+    const first = state.presets.find((p) => p.kind === "propagate") || state.presets[0];
+    if (first) { $("preset-select").value = first.name; pickPreset(first.name); }
+    else loadSpec({ kind: [...state.form.kinds.keys()][0] });
+  }
+  setProgress(0, "");
+  await refreshJobs();
+  const m = location.hash.match(/job=([\w-]+)/);
+  const ids = jobIds.all();
+  if (m) openResult(m[1]);
+  const active = ids.find((id) => ACTIVE.has(state.statuses.get(id)?.status));
+  if (active) follow(active, jobLabel(state.statuses.get(active), active));
+  document.body.dataset.ready = "true";
+}
+
+start();

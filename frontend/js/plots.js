@@ -1,0 +1,374 @@
+// Result views drawn with plotly.js (served from the installed plotly package at /vendor/plotly.min.js).
+// Each figure is chosen by the arrays a result carries (result shapes: the HTTP contract),
+// so a propagate, control or formation result shows exactly what it has. Every axis has units.
+
+import { el } from "./schema_form.js";
+import { fmt, timeAxis } from "./units.js";
+
+/* global Plotly */
+
+export const COLORS = ["#1f5fa8", "#d1495b", "#2e8b57", "#e08e0b", "#6a4c93", "#00798c", "#8d6e63", "#c2185b", "#546e7a", "#7cb342"];
+export const MODE_COLORS = {
+  "A-node": "rgba(31, 95, 168, 0.16)", "A-inclination": "rgba(46, 139, 87, 0.18)", "A-combined": "rgba(106, 76, 147, 0.17)",
+  "B": "rgba(224, 142, 11, 0.20)", "inclination-only": "rgba(0, 121, 140, 0.17)",
+};
+const EXTRA_MODE_COLORS = ["rgba(141,110,99,0.2)", "rgba(194,24,91,0.15)", "rgba(84,110,122,0.2)"];
+const G0 = 9.80665;
+
+export const BASE_LAYOUT = {
+  font: { family: "Inter, 'Segoe UI', Roboto, Arial, 'Liberation Sans', sans-serif", size: 11, color: "#1d2733" },
+  paper_bgcolor: "#ffffff", plot_bgcolor: "#ffffff",
+  margin: { l: 70, r: 18, t: 30, b: 44 },
+  hovermode: "x unified",
+  legend: { orientation: "h", x: 0, y: 1.08, font: { size: 10 } },
+};
+const AXIS = { gridcolor: "#e3e8ee", zerolinecolor: "#c5ced8", linecolor: "#9aa7b4", showline: true, ticks: "outside", ticklen: 3 };
+export const PLOT_CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ["lasso2d", "select2d"], toImageButtonOptions: { format: "svg" } };
+
+export function modeColor(mode) {
+  if (MODE_COLORS[mode]) return MODE_COLORS[mode];
+  let h = 0; for (const c of String(mode)) h = (h * 31 + c.charCodeAt(0)) >>> 0;
+  return EXTRA_MODE_COLORS[h % EXTRA_MODE_COLORS.length];
+}
+
+const axis = (title, extra = {}) => ({ ...AXIS, title: { text: title, standoff: 6 }, ...extra });
+
+/** Consecutive mode intervals merged: [{t0_s, t1_s, mode}]. */
+export function mergedModes(modes) {
+  const out = [];
+  for (const m of modes || []) {
+    const last = out[out.length - 1];
+    if (last && last.mode === m.mode && Math.abs(last.t1_s - m.t0_s) < 1e-6 * Math.max(1, Math.abs(m.t0_s))) last.t1_s = m.t1_s;
+    else out.push({ t0_s: m.t0_s, t1_s: m.t1_s, mode: m.mode });
+  }
+  return out;
+}
+
+/** Filled traces drawing the controller-mode bands behind a history (one trace per mode). */
+function bandTraces(modes, tscale, xaxis, yaxis, lo, hi, showlegend) {
+  const byMode = new Map();
+  for (const m of modes) {
+    if (!byMode.has(m.mode)) byMode.set(m.mode, { x: [], y: [] });
+    const b = byMode.get(m.mode);
+    const a = m.t0_s * tscale, z = m.t1_s * tscale;
+    b.x.push(a, a, z, z, a, null);
+    b.y.push(lo, hi, hi, lo, lo, null);
+  }
+  return [...byMode].map(([mode, b]) => ({
+    type: "scatter", mode: "lines", x: b.x, y: b.y, fill: "toself", fillcolor: modeColor(mode), line: { width: 0 },
+    name: `mode ${mode}`, legendgroup: `mode-${mode}`, showlegend, hoverinfo: "skip", xaxis, yaxis,
+  }));
+}
+
+function finiteRange(values) {
+  let lo = Infinity, hi = -Infinity;
+  for (const v of values) if (v !== null && Number.isFinite(v)) { if (v < lo) lo = v; if (v > hi) hi = v; }
+  if (!Number.isFinite(lo)) return [0, 1];
+  const pad = hi > lo ? 0.06 * (hi - lo) : Math.max(Math.abs(lo) * 0.01, 1e-9);
+  return [lo - pad, hi + pad];
+}
+
+/**
+ * A grid of stacked/tiled time histories sharing one time axis.
+ * panels: [{y: [...] or traces: [{y, name}], title: "a [km]"}]
+ */
+function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {}) {
+  const rows = Math.ceil(panels.length / columns);
+  const data = [];
+  const layout = {
+    ...BASE_LAYOUT, grid: { rows, columns, pattern: "independent", roworder: "top to bottom", ygap: 0.3, xgap: 0.2 },
+    height: height || Math.max(240, 170 * rows + 60), showlegend: Boolean(modes?.length) || panels.some((p) => p.traces?.length > 1),
+  };
+  const x = t.map((v) => v * tAxis.scale);
+  panels.forEach((panel, k) => {
+    const n = k + 1;
+    const xa = n === 1 ? "x" : `x${n}`, ya = n === 1 ? "y" : `y${n}`;
+    const traces = panel.traces || [{ y: panel.y, name: panel.title }];
+    const allY = traces.flatMap((tr) => tr.y);
+    const range = panel.range || finiteRange(allY);
+    if (modes?.length) data.push(...bandTraces(modes, tAxis.scale, xa, ya, range[0], range[1], k === 0));
+    traces.forEach((tr, j) => data.push({
+      type: "scatter", mode: "lines", x, y: tr.y, name: tr.name, xaxis: xa, yaxis: ya,
+      line: { width: 1.3, color: tr.color || COLORS[(panels.length > 1 && traces.length === 1 ? k : j) % COLORS.length] },
+      showlegend: traces.length > 1, legendgroup: tr.name, hovertemplate: `%{y:.6g}<extra>${tr.name}</extra>`,
+    }));
+    const onBottom = k >= panels.length - columns;
+    layout[`xaxis${n === 1 ? "" : n}`] = axis(onBottom ? `t [${tAxis.unit}]` : "", n === 1 ? {} : { matches: "x" });
+    layout[`yaxis${n === 1 ? "" : n}`] = axis(panel.title, { range, type: panel.log ? "log" : "linear", exponentformat: "power" });
+  });
+  return { data, layout };
+}
+
+const column = (rows, k) => rows.map((r) => (r ? r[k] : null));
+const norm3 = (v) => Math.hypot(v[0], v[1], v[2]);
+
+/** Cumulative ∫|u| dt in m/s from an acceleration history in km/s² (trapezoid on the samples shown). */
+export function cumulativeDv(t, accelKms2) {
+  const out = [0];
+  for (let k = 1; k < t.length; k++) {
+    const a0 = norm3(accelKms2[k - 1]), a1 = norm3(accelKms2[k]);
+    out.push(out[k - 1] + 0.5 * (a0 + a1) * (t[k] - t[k - 1]) * 1000);
+  }
+  return out;
+}
+
+/** First value found for ``key`` anywhere in a nested spec. */
+export function findInSpec(spec, key) {
+  if (!spec || typeof spec !== "object") return undefined;
+  if (key in spec) return spec[key];
+  for (const v of Object.values(spec)) {
+    const found = findInSpec(v, key);
+    if (found !== undefined) return found;
+  }
+  return undefined;
+}
+
+function unitOf(result, key, fallback) {
+  return result.units?.[key] || fallback;
+}
+
+// --- figure catalogue -------------------------------------------------------------------------
+
+/** The figures a result supports, in display order: [{id, title, note, build() -> {data, layout}}]. */
+export function figuresFor(result) {
+  return "r_rel_m" in result ? formationFigures(result) : lunarFigures(result);
+}
+
+function lunarFigures(r) {
+  const t = r.t_s || [];
+  const tAxis = timeAxis(t.length ? t[t.length - 1] - t[0] : 0, "days");
+  const modes = mergedModes(r.modes);
+  const figs = [];
+  const el_ = r.elements || {};
+  if (el_.a_km) {
+    figs.push({
+      id: "elements", nav: "Elements", title: "Osculating elements (inertial frame)", note: modes.length ? "bands: controller mode" : "",
+      build: () => historyGrid(t, tAxis, [
+        { y: el_.a_km, title: "a [km]" }, { y: el_.e, title: "e [–]" },
+        { y: el_.i_deg, title: "i [deg]" }, { y: el_.raan_deg, title: "Ω [deg]" },
+        { y: el_.argp_deg, title: "ω [deg]" }, { y: el_.nu_deg, title: "ν [deg]" },
+      ], { columns: 2, modes }),
+    });
+  }
+  const geo = [];
+  if (r.periapsis_alt_km) geo.push({ y: r.periapsis_alt_km, title: "periapsis altitude [km]" });
+  if (r.raan_rotating_deg) geo.push({ y: r.raan_rotating_deg, title: "Ω_R rotating node [deg]" });
+  if (geo.length) figs.push({ id: "periapsis", nav: "Periapsis & node", title: "Periapsis altitude and rotating-frame node", build: () => historyGrid(t, tAxis, geo, { modes }) });
+  const sso = [];
+  if (r.node_error_deg) sso.push({ y: r.node_error_deg, title: "node error [deg]" });
+  if (r.inclination_error_deg) sso.push({ y: r.inclination_error_deg, title: "inclination error [deg]" });
+  if (sso.length) figs.push({ id: "sso", nav: "SSO errors", title: "Errors against the Sun-synchronous polar reference", build: () => historyGrid(t, tAxis, sso, { modes }) });
+  if (r.u_rtn_kms2 || r.thrust_N) {
+    figs.push({
+      id: "control", nav: "Control", title: "Control acceleration (RTN) and thrust magnitude",
+      build: () => {
+        const panels = [];
+        if (r.u_rtn_kms2) {
+          const mm = (k) => r.u_rtn_kms2.map((u) => (u ? u[k] * 1e6 : null));
+          panels.push({ title: "u [mm/s²]", traces: [{ y: mm(0), name: "u_R radial" }, { y: mm(1), name: "u_T transverse" }, { y: mm(2), name: "u_N normal" }] });
+        }
+        if (r.thrust_N) panels.push({ title: "|F| [N]", traces: [{ y: r.thrust_N, name: "|F| thrust", color: "#444" }] });
+        return historyGrid(t, tAxis, panels, { modes });
+      },
+    });
+  }
+  if (r.costates) {
+    const names = r.costate_names || ["λ₁", "λ₂", "λ₃", "λ₄", "λ₅", "λ₆"];
+    const unit = unitOf(r, "costates", "–");
+    const units = Array.isArray(unit) ? unit : names.map(() => unit);
+    figs.push({
+      id: "costates", nav: "Costates", title: "Costates",
+      build: () => historyGrid(t, tAxis, names.map((n, k) => ({ y: column(r.costates, k), title: `${n} [${units[k]}]` })), { columns: 2, modes }),
+    });
+  }
+  const accel = r.u_rotating_kms2 || r.u_rtn_kms2;
+  if (accel) {
+    figs.push({
+      id: "dv", nav: "Δv & propellant", title: "Δv and propellant", note: "cumulative curves integrated from the plotted samples; dashed: the job's reported totals",
+      build: () => {
+        const dv = cumulativeDv(t, accel);
+        const mass = findInSpec(r.spec, "spacecraft_mass_kg"), isp = findInSpec(r.spec, "isp_s");
+        const panels = [{ title: "Δv [m/s]", traces: [{ y: dv, name: "Δv cumulative" }] }];
+        if (mass && isp) panels.push({ title: "propellant [kg]", traces: [{ y: dv.map((d) => mass * (1 - Math.exp(-d / (isp * G0)))), name: "propellant used", color: COLORS[3] }] });
+        const fig = historyGrid(t, tAxis, panels, { modes });
+        const x = [t[0] * tAxis.scale, t[t.length - 1] * tAxis.scale];
+        if (typeof r.dv_ms === "number") fig.data.push({ type: "scatter", mode: "lines", x, y: [r.dv_ms, r.dv_ms], name: `reported Δv ${fmt(r.dv_ms, 5)} m/s`, line: { dash: "dash", color: "#333", width: 1 }, xaxis: "x", yaxis: "y" });
+        if (typeof r.propellant_kg === "number" && panels.length > 1) fig.data.push({ type: "scatter", mode: "lines", x, y: [r.propellant_kg, r.propellant_kg], name: `reported propellant ${fmt(r.propellant_kg, 5)} kg`, line: { dash: "dash", color: "#333", width: 1 }, xaxis: "x2", yaxis: "y2" });
+        for (const ax of ["yaxis", "yaxis2"]) if (fig.layout[ax]) fig.layout[ax].autorange = true, delete fig.layout[ax].range;
+        fig.layout.showlegend = true;
+        return fig;
+      },
+    });
+  }
+  if (modes.length) figs.push({ id: "modes", nav: "Mode timeline", title: "Controller mode timeline", build: () => modeTimeline(modes, tAxis) });
+  if (r.arcs?.length) figs.push({ id: "arcs", nav: "Convergence", title: "Per-arc convergence of the shooting solver", build: () => arcFigure(r.arcs, tAxis) });
+  return figs;
+}
+
+function modeTimeline(modes, tAxis) {
+  const names = [...new Set(modes.map((m) => m.mode))];
+  const data = names.map((name) => {
+    const ms = modes.filter((m) => m.mode === name);
+    return {
+      type: "bar", orientation: "h", name, y: ms.map(() => name), base: ms.map((m) => m.t0_s * tAxis.scale),
+      x: ms.map((m) => (m.t1_s - m.t0_s) * tAxis.scale), marker: { color: modeColor(name).replace(/[\d.]+\)$/, "0.85)") },
+      hovertemplate: `${name}: %{base:.4f} – %{customdata:.4f} ${tAxis.unit}<extra></extra>`, customdata: ms.map((m) => m.t1_s * tAxis.scale),
+    };
+  });
+  return { data, layout: { ...BASE_LAYOUT, hovermode: "closest", barmode: "overlay", height: 60 + 34 * names.length, showlegend: false,
+    xaxis: axis(`t [${tAxis.unit}]`), yaxis: axis("mode", { type: "category", automargin: true }) } };
+}
+
+function arcFigure(arcs, tAxis) {
+  const data = [];
+  const shown = arcs.length <= 24 ? arcs : arcs.filter((_, k) => k % Math.ceil(arcs.length / 24) === 0);
+  shown.forEach((a, k) => {
+    const h = a.residual_history || [];
+    data.push({ type: "scatter", mode: "lines+markers", x: h.map((_, j) => j), y: h, name: `arc ${arcs.indexOf(a) + 1} (${a.mode})`,
+      line: { width: 1, color: COLORS[k % COLORS.length] }, marker: { size: 4 }, xaxis: "x", yaxis: "y", showlegend: false,
+      hovertemplate: `arc ${arcs.indexOf(a) + 1} ${a.mode}<br>iteration %{x}: residual %{y:.3e}<extra></extra>` });
+  });
+  const mid = arcs.map((a) => 0.5 * (a.t0_s + a.t1_s) * tAxis.scale);
+  data.push({ type: "bar", x: mid, y: arcs.map((a) => a.iterations), width: arcs.map((a) => (a.t1_s - a.t0_s) * tAxis.scale * 0.9),
+    marker: { color: arcs.map((a) => (a.converged ? "#2e8b57" : "#d1495b")) }, name: "iterations", xaxis: "x2", yaxis: "y2", showlegend: false,
+    hovertemplate: "arc at %{x:.3f} " + tAxis.unit + ": %{y} iterations<extra></extra>" });
+  return { data, layout: { ...BASE_LAYOUT, hovermode: "closest", height: 300, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.12 },
+    xaxis: axis("iteration [–]"), yaxis: axis("residual [–]", { type: "log", exponentformat: "power" }),
+    xaxis2: axis(`arc mid-time [${tAxis.unit}]`), yaxis2: axis("iterations [–] (green: converged, red: not)") } };
+}
+
+function formationFigures(r) {
+  const t = r.t_s || [];
+  const tAxis = timeAxis(t.length ? t[t.length - 1] - t[0] : 0);
+  const x = column(r.r_rel_m, 0), y = column(r.r_rel_m, 1), z = column(r.r_rel_m, 2);
+  const figs = [{
+    id: "relative", nav: "Relative x–y, y–z", title: "Relative trajectory in the CW frame (x radial, y along-track, z cross-track)",
+    build: () => ({
+      data: [
+        { type: "scatter", mode: "lines", x: y, y: x, name: "x–y plane", line: { color: COLORS[0], width: 1.5 }, xaxis: "x", yaxis: "y", hovertemplate: "y %{x:.4g} m, x %{y:.4g} m<extra></extra>" },
+        { type: "scatter", mode: "markers", x: [0], y: [0], name: "target", marker: { symbol: "square", size: 8, color: "#333" }, xaxis: "x", yaxis: "y" },
+        { type: "scatter", mode: "lines", x: y, y: z, name: "y–z plane", line: { color: COLORS[1], width: 1.5 }, xaxis: "x2", yaxis: "y2", hovertemplate: "y %{x:.4g} m, z %{y:.4g} m<extra></extra>" },
+        { type: "scatter", mode: "markers", x: [0], y: [0], name: "target", marker: { symbol: "square", size: 8, color: "#333" }, xaxis: "x2", yaxis: "y2", showlegend: false },
+      ],
+      layout: { ...BASE_LAYOUT, hovermode: "closest", height: 360, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.14 },
+        xaxis: axis("y along-track [m]"), yaxis: axis("x radial [m]", { scaleanchor: "x", scaleratio: 1 }),
+        xaxis2: axis("y along-track [m]"), yaxis2: axis("z cross-track [m]", { scaleanchor: "x2", scaleratio: 1 }) },
+    }),
+  }, {
+    id: "relative3d", nav: "Relative 3-D", title: "Relative trajectory, 3-D [m]",
+    build: () => ({
+      data: [
+        { type: "scatter3d", mode: "lines", x, y, z, name: "chaser", line: { color: t, colorscale: "Viridis", width: 4 } },
+        { type: "scatter3d", mode: "markers", x: [0], y: [0], z: [0], name: "target", marker: { size: 4, color: "#333", symbol: "square" } },
+      ],
+      layout: { ...BASE_LAYOUT, height: 420, hovermode: "closest", margin: { l: 0, r: 0, t: 10, b: 0 },
+        scene: { aspectmode: "data", xaxis: { title: { text: "x radial [m]" } }, yaxis: { title: { text: "y along-track [m]" } }, zaxis: { title: { text: "z cross-track [m]" } } } },
+    }),
+  }];
+  if (r.a_cmd_ms2) {
+    figs.push({
+      id: "thrust", nav: "Acceleration", title: "Commanded acceleration",
+      build: () => historyGrid(t, tAxis, [
+        { title: "a [m/s²]", traces: [{ y: column(r.a_cmd_ms2, 0), name: "a_x radial" }, { y: column(r.a_cmd_ms2, 1), name: "a_y along-track" }, { y: column(r.a_cmd_ms2, 2), name: "a_z cross-track" }] },
+        ...(r.a_mag_ms2 ? [{ title: "|a| [m/s²]", traces: [{ y: r.a_mag_ms2, name: "|a|", color: "#444" }] }] : []),
+      ]),
+    });
+  }
+  if (r.dv_ms && typeof r.dv_ms === "object") {
+    const keys = ["x", "y", "z"].filter((k) => k in r.dv_ms);
+    figs.push({
+      id: "dvaxes", nav: "Δv per axis", title: "Δv per axis",
+      build: () => ({
+        data: [{ type: "bar", x: [...keys.map((k) => `Δv_${k}`), ...("total" in r.dv_ms ? ["total"] : [])], y: [...keys.map((k) => r.dv_ms[k]), ...("total" in r.dv_ms ? [r.dv_ms.total] : [])],
+          marker: { color: [...keys.map((_, k) => COLORS[k]), "#444"] }, text: [...keys.map((k) => `${fmt(r.dv_ms[k], 4)} m/s`), ...("total" in r.dv_ms ? [`${fmt(r.dv_ms.total, 4)} m/s`] : [])], textposition: "outside", hovertemplate: "%{x}: %{y:.5g} m/s<extra></extra>" }],
+        layout: { ...BASE_LAYOUT, hovermode: "closest", height: 280, showlegend: false, xaxis: axis(""), yaxis: axis("Δv [m/s]") },
+      }),
+    });
+  }
+  return figs;
+}
+
+// --- summary ------------------------------------------------------------------------------------
+
+/** Headline numbers of a result, each with its unit: [[label, text]]. */
+export function summaryRows(r, status) {
+  const rows = [];
+  const t = r.t_s || [];
+  const span = t.length ? t[t.length - 1] - t[0] : 0;
+  if (r.status && r.status !== "succeeded") rows.push(["status", r.status]);
+  rows.push(["span", span >= 86400 ? `${fmt(span / 86400, 5)} days` : `${fmt(span, 5)} s`]);
+  rows.push(["samples", `${t.length} (plotted)`]);
+  const last = (a) => (a && a.length ? a[a.length - 1] : null);
+  if (r.periapsis_alt_km) rows.push(["final periapsis altitude", `${fmt(last(r.periapsis_alt_km), 5)} km`]);
+  if (r.node_error_deg) rows.push(["final node error", `${fmt(last(r.node_error_deg), 4)} deg`]);
+  if (r.inclination_error_deg) rows.push(["final inclination error", `${fmt(last(r.inclination_error_deg), 4)} deg`]);
+  if (typeof r.dv_ms === "number") rows.push(["Δv", `${fmt(r.dv_ms, 5)} m/s`]);
+  if (r.dv_ms && typeof r.dv_ms === "object" && "total" in r.dv_ms) rows.push(["Δv total", `${fmt(r.dv_ms.total, 5)} m/s`]);
+  if (typeof r.propellant_kg === "number") rows.push(["propellant", `${fmt(r.propellant_kg, 5)} kg`]);
+  if (typeof r.thrust_mean_N === "number") rows.push(["mean thrust", `${fmt(r.thrust_mean_N, 4)} N`]);
+  if (typeof r.thrust_max_N === "number") rows.push(["max thrust", `${fmt(r.thrust_max_N, 4)} N`]);
+  if (r.arcs?.length) rows.push(["arcs converged", `${r.arcs.filter((a) => a.converged).length} / ${r.arcs.length}`]);
+  if (r.stats?.wall_s !== undefined) rows.push(["run time", `${fmt(r.stats.wall_s, 4)} s`]);
+  if (r.stats?.steps !== undefined) rows.push(["integrator steps", `${r.stats.steps}`]);
+  return rows;
+}
+
+// --- rendering --------------------------------------------------------------------------------
+
+/**
+ * Draws every figure of ``result`` into ``container``: the first at once, the rest one per frame.
+ * Resolves when all are drawn; ``onFirst(ms)`` gets the time from the call to the first plot drawn.
+ */
+export async function renderResult(container, result, { status = null, onFirst } = {}) {
+  const start = performance.now();
+  container.replaceChildren();
+  const summary = el("dl", { class: "summary" }, summaryRows(result, status).map(([k, v]) => el("div", { class: "summary-item" }, el("dt", { text: k }), el("dd", { text: v }))));
+  container.append(summary);
+  const modes = mergedModes(result.modes);
+  if (modes.length) {
+    container.append(el("div", { class: "mode-legend", "aria-label": "controller modes" },
+      el("span", { text: "Controller modes:" }),
+      [...new Set(modes.map((m) => m.mode))].map((m) => el("span", { class: "mode-chip" }, el("i", { style: `background:${modeColor(m).replace(/[\d.]+\)$/, "0.6)")}` }), document.createTextNode(m)))));
+  }
+  const figs = figuresFor(result);
+  const nav = el("nav", { class: "figure-nav", "aria-label": "figures" }, figs.map((f) => el("a", { href: `#plot-${f.id}`, text: f.nav || f.title })));
+  container.append(nav);
+  const cards = figs.map((f) => {
+    const plot = el("div", { class: "plot", id: `plot-${f.id}`, "data-figure": f.id, role: "img", "aria-label": f.title });
+    const card = el("section", { class: "figure-card", "aria-labelledby": `title-${f.id}` },
+      el("header", {}, el("h3", { id: `title-${f.id}`, text: f.title }), f.note ? el("span", { class: "figure-note", text: f.note }) : null), plot);
+    container.append(card);
+    return { f, plot };
+  });
+  if (result.events?.length) container.append(eventsTable(result.events));
+  let firstMs = null;
+  for (let k = 0; k < cards.length; k++) {
+    const { f, plot } = cards[k];
+    const fig = f.build();
+    await Plotly.newPlot(plot, fig.data, fig.layout, PLOT_CONFIG);
+    plot.dataset.rendered = "true";
+    if (k === 0) {
+      firstMs = performance.now() - start;
+      onFirst?.(firstMs);
+    }
+    await new Promise((resolve) => requestAnimationFrame(() => resolve()));
+  }
+  container.dataset.rendered = "true";
+  return { firstMs, figures: figs.map((f) => f.id) };
+}
+
+function eventsTable(events) {
+  const rows = events.slice(0, 300);
+  return el("section", { class: "figure-card" },
+    el("header", {}, el("h3", { text: `Events (${events.length}${events.length > rows.length ? `, first ${rows.length} shown` : ""})` })),
+    el("div", { class: "table-scroll" }, el("table", { class: "data-table" },
+      el("thead", {}, el("tr", {}, ["type", "t [days]", "t [s]", "value [deg]", "direction"].map((h) => el("th", { scope: "col", text: h })))),
+      el("tbody", {}, rows.map((e) => el("tr", {},
+        el("td", { text: e.type }), el("td", { class: "num", text: fmt(e.t_s / 86400, 7) }), el("td", { class: "num", text: fmt(e.t_s, 8) }),
+        el("td", { class: "num", text: fmt(e.value_deg, 6) }), el("td", { text: e.direction === 1 || e.direction === "up" ? "ascending ↑" : e.direction === -1 || e.direction === "down" ? "descending ↓" : String(e.direction ?? "—") })))))));
+}
+
+/** Purges plotly figures inside ``container`` (frees WebGL contexts and listeners). */
+export function purgePlots(container) {
+  for (const p of container.querySelectorAll(".plot")) { try { Plotly.purge(p); } catch { /* not a plot */ } }
+}

@@ -1,0 +1,657 @@
+// The scenario editor's form, generated from the job spec's JSON schema (GET /api/schema).
+// The pydantic models are the one source of truth: field names, units (in names and
+// descriptions), allowed ranges and defaults all come from the schema; this module only
+// decides how to draw each kind of schema node and checks values before submit.
+
+import { describeField, rangeHint, fmt } from "./units.js";
+
+// Groups that are usually left alone open collapsed.
+const ADVANCED_GROUPS = new Set(["integrator", "events"]);
+// Friendlier group titles for known top-level blocks; anything else uses its field name.
+const GROUP_TITLES = {
+  initial: "Initial state", gravity: "Gravity field", perturbations: "Third bodies and rotation",
+  integrator: "Integrator", events: "Events", controller: "Controller", spacecraft: "Spacecraft",
+  target: "Target orbit", law: "Control law", chaser: "Chaser", formation: "Formation",
+};
+// Sibling optional blocks of which the spec wants exactly one (a radio choice).
+const EXCLUSIVE_CHOICES = [["elements", "cartesian"]];
+const VECTOR_COMPONENTS = ["x", "y", "z"];
+
+let uid = 0;
+const nextId = (path) => `f-${path.replace(/[^a-zA-Z0-9_-]/g, "-")}-${++uid}`;
+
+function el(tag, attrs = {}, ...children) {
+  const node = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs)) {
+    if (v === undefined || v === null || v === false) continue;
+    if (k === "class") node.className = v;
+    else if (k === "text") node.textContent = v;
+    else if (k.startsWith("on")) node.addEventListener(k.slice(2), v);
+    else node.setAttribute(k, v === true ? "" : v);
+  }
+  for (const c of children.flat()) if (c !== null && c !== undefined) node.append(c);
+  return node;
+}
+
+/** Resolves $ref against the root schema's $defs, keeping the referencing node's own keywords. */
+class SchemaResolver {
+  constructor(root) { this.defs = root.$defs || root.definitions || {}; }
+  resolve(node) {
+    if (!node || !node.$ref) return node || {};
+    const name = node.$ref.split("/").pop();
+    const { $ref, ...rest } = node;
+    return { ...this.resolve(this.defs[name]), ...rest };
+  }
+  /** {inner, nullable} for `X | None` (anyOf [X, null]). */
+  unwrapNullable(node) {
+    const options = node.anyOf || node.oneOf;
+    if (!options) return { inner: this.resolve(node), nullable: false };
+    const nonNull = options.filter((o) => o.type !== "null");
+    if (nonNull.length === 1 && options.length === 2) {
+      const { anyOf, oneOf, ...outer } = node;
+      return { inner: { ...this.resolve(nonNull[0]), ...outer }, nullable: true };
+    }
+    return { inner: node, nullable: false };
+  }
+  /** Variants of a discriminated union: [{value, schema}] and the discriminator property. */
+  unionVariants(node) {
+    const options = (node.oneOf || node.anyOf || []).filter((o) => o.type !== "null");
+    if (options.length < 2) return null;
+    const resolved = options.map((o) => this.resolve(o));
+    if (!resolved.every((s) => s.type === "object" || s.properties)) return null;
+    let prop = node.discriminator?.propertyName;
+    if (!prop) {
+      const first = Object.entries(resolved[0].properties || {}).find(([, p]) => p.const !== undefined || p.enum?.length === 1);
+      prop = first?.[0];
+    }
+    if (!prop) return null;
+    const variants = resolved.map((s) => {
+      const p = s.properties?.[prop] || {};
+      return { value: p.const ?? p.enum?.[0] ?? p.default, schema: s };
+    });
+    if (variants.some((v) => v.value === undefined)) return null;
+    return { prop, variants };
+  }
+}
+
+/** One input of the form: knows its dotted path, draws itself, reads, writes and checks its value. */
+class Field {
+  constructor(form, path, name, schema, required) {
+    this.form = form; this.path = path; this.name = name; this.schema = schema; this.required = required;
+    this.info = describeField(name, schema);
+    this.id = nextId(path);
+    this.errorEl = el("div", { class: "field-error", id: `${this.id}-err`, role: "alert" });
+  }
+  get defaultValue() { return this.schema.default; }
+  showError(msg) {
+    this.errorEl.textContent = msg || "";
+    this.root?.classList.toggle("invalid", Boolean(msg));
+    for (const input of this.inputs()) input.setAttribute("aria-invalid", msg ? "true" : "false");
+  }
+  inputs() { return this.input ? [this.input] : []; }
+  focus() {
+    let node = this.root;
+    while (node) { if (node.tagName === "DETAILS") node.open = true; node = node.parentElement; }
+    (this.inputs()[0] || this.root)?.focus?.();
+    this.root?.scrollIntoView?.({ block: "center" });
+  }
+  /** [{path, msg}] for this field (and its children); shows or clears the message. */
+  validate() {
+    const msg = this.check();
+    this.showError(msg);
+    return msg ? [{ path: this.path, msg, field: this }] : [];
+  }
+  check() { return null; }
+  fields() { return [this]; }
+  wire(input) {
+    input.addEventListener("change", () => { this.validate(); this.form.changed(); });
+    input.addEventListener("input", () => { if (this.root.classList.contains("invalid")) this.validate(); this.form.changed(); });
+  }
+  labelled(control, { unit = this.info.unit, hint = "" } = {}) {
+    const label = el("label", { for: this.id }, el("span", { class: "label-main", text: this.info.label }));
+    if (this.info.help) label.append(el("span", { class: "label-help", text: this.info.help }));
+    const hintEl = el("div", { class: "field-hint", id: `${this.id}-hint`, text: hint });
+    const describedBy = `${this.id}-hint ${this.id}-err`;
+    for (const input of this.inputs()) input.setAttribute("aria-describedby", describedBy);
+    this.root = el("div", { class: "field", "data-path": this.path, title: this.path },
+      label,
+      el("div", { class: "control" }, control, unit ? el("span", { class: "unit", text: unit }) : null),
+      hintEl, this.errorEl);
+    return this.root;
+  }
+}
+
+function parseNumber(text) {
+  const s = String(text).trim().replace(/\s+/g, "");
+  if (s === "") return { empty: true };
+  const x = Number(s);
+  if (!Number.isFinite(x)) return { error: `"${text}" is not a number` };
+  return { value: x };
+}
+
+function rangeError(x, schema, label, unit) {
+  const u = unit && unit !== "–" ? ` ${unit}` : "";
+  const tooLow = (schema.minimum !== undefined && x < schema.minimum) || (schema.exclusiveMinimum !== undefined && x <= schema.exclusiveMinimum);
+  const tooHigh = (schema.maximum !== undefined && x > schema.maximum) || (schema.exclusiveMaximum !== undefined && x >= schema.exclusiveMaximum);
+  if (tooLow || tooHigh) return `${fmt(x)}${u} is outside the allowed range ${rangeHint(label, schema, unit)}`;
+  return null;
+}
+
+class NumberField extends Field {
+  constructor(form, path, name, schema, required, nullable) {
+    super(form, path, name, schema, required);
+    this.nullable = nullable;
+    this.integer = schema.type === "integer";
+    this.input = el("input", { id: this.id, type: "text", inputmode: this.integer ? "numeric" : "decimal", spellcheck: "false",
+      autocomplete: "off", class: "num", name: path, placeholder: nullable ? "auto" : "", "aria-required": required && !nullable ? "true" : null });
+    this.wire(this.input);
+  }
+  render() {
+    const hint = [this.integer ? "integer" : "", rangeHint(this.info.label, this.schema, this.info.unit)].filter(Boolean).join(", ");
+    return this.labelled(this.input, { hint: hint + (this.nullable ? (hint ? "; " : "") + "empty = automatic" : "") });
+  }
+  set(v) { this.input.value = v === undefined ? (this.defaultValue ?? "") : (v === null ? "" : String(v)); }
+  get() {
+    const p = parseNumber(this.input.value);
+    if (p.empty) return this.nullable ? null : undefined;
+    return p.value ?? this.input.value;  // keep the bad text so the server names it too
+  }
+  check() {
+    const p = parseNumber(this.input.value);
+    if (p.empty) return this.nullable || !this.required ? null : "required";
+    if (p.error) return p.error;
+    if (this.integer && !Number.isInteger(p.value)) return `${this.input.value} is not an integer`;
+    return rangeError(p.value, this.schema, this.info.label, this.info.unit);
+  }
+}
+
+class TextField extends Field {
+  constructor(form, path, name, schema, required, nullable) {
+    super(form, path, name, schema, required);
+    this.nullable = nullable;
+    this.isEpoch = name === "epoch" || /ISO 8601/i.test(schema.description || "");
+    this.input = el("input", { id: this.id, type: "text", name: path, spellcheck: "false", autocomplete: "off",
+      class: this.isEpoch ? "epoch" : "", placeholder: this.isEpoch ? "YYYY-MM-DDThh:mm:ssZ" : (nullable ? "optional" : ""),
+      maxlength: schema.maxLength });
+    this.wire(this.input);
+  }
+  render() { return this.labelled(this.input, { hint: this.isEpoch ? "UTC, ISO 8601" : "" }); }
+  set(v) { this.input.value = v === undefined ? (this.defaultValue ?? "") : (v ?? ""); }
+  get() {
+    const s = this.input.value.trim();
+    if (s === "") return this.nullable ? null : undefined;
+    return s;
+  }
+  check() {
+    const s = this.input.value.trim();
+    if (s === "") return this.nullable || !this.required ? null : "required";
+    if (this.schema.maxLength && s.length > this.schema.maxLength) return `at most ${this.schema.maxLength} characters`;
+    if (this.isEpoch) {
+      if (!/^\d{4}-\d{2}-\d{2}([T ]\d{2}:\d{2}(:\d{2}(\.\d+)?)?)?(Z|[+-]00:00)?$/.test(s) || Number.isNaN(Date.parse(s.replace(" ", "T"))))
+        return `"${s}" is not an ISO 8601 UTC date-time such as 2007-03-01T00:00:00Z`;
+    }
+    return null;
+  }
+}
+
+class EnumField extends Field {
+  constructor(form, path, name, schema, required, nullable) {
+    super(form, path, name, schema, required);
+    this.nullable = nullable;
+    this.input = el("select", { id: this.id, name: path });
+    if (nullable) this.input.append(el("option", { value: "", text: "(none)" }));
+    for (const v of schema.enum) this.input.append(el("option", { value: JSON.stringify(v), text: String(v) }));
+    this.wire(this.input);
+  }
+  render() { return this.labelled(this.input); }
+  set(v) {
+    const value = v === undefined ? this.defaultValue : v;
+    this.input.value = value === null || value === undefined ? (this.nullable ? "" : JSON.stringify(this.schema.enum[0])) : JSON.stringify(value);
+    if (this.input.selectedIndex < 0) {  // a value the schema does not offer: show it so the server can name it
+      this.input.append(el("option", { value: JSON.stringify(value), text: `${value} (not allowed)` }));
+      this.input.value = JSON.stringify(value);
+    }
+  }
+  get() { return this.input.value === "" ? null : JSON.parse(this.input.value); }
+  check() {
+    const v = this.get();
+    if (v === null) return this.nullable ? null : "required";
+    return this.schema.enum.includes(v) ? null : `must be one of ${this.schema.enum.join(", ")}`;
+  }
+}
+
+class ConstField extends Field {
+  render() {
+    this.input = el("output", { id: this.id, class: "const", text: String(this.schema.const) });
+    return this.labelled(this.input);
+  }
+  set() {}
+  get() { return this.schema.const; }
+}
+
+class BoolField extends Field {
+  constructor(form, path, name, schema, required) {
+    super(form, path, name, schema, required);
+    this.input = el("input", { id: this.id, type: "checkbox", name: path });
+    this.wire(this.input);
+  }
+  render() {
+    this.root = el("div", { class: "field field-bool", "data-path": this.path, title: this.path },
+      el("label", { for: this.id }, this.input, el("span", { class: "label-main", text: this.info.label }),
+        this.info.help ? el("span", { class: "label-help", text: this.info.help }) : null),
+      this.errorEl);
+    this.input.setAttribute("aria-describedby", `${this.id}-err`);
+    return this.root;
+  }
+  set(v) { this.input.checked = Boolean(v === undefined ? this.defaultValue : v); }
+  get() { return this.input.checked; }
+}
+
+/** Fixed-length numeric vector (a Cartesian position or velocity). */
+class VectorField extends Field {
+  constructor(form, path, name, schema, required) {
+    super(form, path, name, schema, required);
+    this.length = schema.minItems;
+    this.items = Array.from({ length: this.length }, (_, k) => {
+      const input = el("input", { id: k === 0 ? this.id : `${this.id}-${k}`, type: "text", inputmode: "decimal", class: "num",
+        spellcheck: "false", autocomplete: "off", name: `${path}[${k}]`, "aria-label": `${this.info.label} ${VECTOR_COMPONENTS[k] || k}` });
+      this.wire(input);
+      return input;
+    });
+  }
+  inputs() { return this.items; }
+  render() {
+    const row = el("div", { class: "vector" }, this.items.map((input, k) =>
+      el("span", { class: "component" }, el("span", { class: "component-name", text: VECTOR_COMPONENTS[k] || String(k) }), input)));
+    return this.labelled(row, { hint: `${this.length} components` });
+  }
+  set(v) {
+    const value = v === undefined ? this.defaultValue : v;
+    this.items.forEach((input, k) => { input.value = Array.isArray(value) && value[k] !== undefined ? String(value[k]) : ""; });
+  }
+  get() {
+    const values = this.items.map((input) => parseNumber(input.value));
+    if (values.every((p) => p.empty)) return undefined;
+    return values.map((p, k) => p.value ?? this.items[k].value);
+  }
+  check() {
+    const values = this.items.map((input) => parseNumber(input.value));
+    if (values.every((p) => p.empty)) return this.required ? "required" : null;
+    const k = values.findIndex((p) => p.empty || p.error);
+    if (k >= 0) return `component ${VECTOR_COMPONENTS[k]}: ${values[k].error || "required"}`;
+    return null;
+  }
+}
+
+/** Variable-length list of numbers, typed as "0, 30, -30". */
+class NumberListField extends Field {
+  constructor(form, path, name, schema, required) {
+    super(form, path, name, schema, required);
+    this.itemSchema = schema.items || {};
+    this.input = el("input", { id: this.id, type: "text", name: path, spellcheck: "false", autocomplete: "off", class: "num", placeholder: "none" });
+    this.wire(this.input);
+  }
+  render() {
+    const r = rangeHint("each", this.itemSchema, this.info.unit);
+    return this.labelled(this.input, { hint: `comma-separated${r ? "; " + r : ""}` });
+  }
+  set(v) { const value = v === undefined ? (this.defaultValue ?? []) : v; this.input.value = Array.isArray(value) ? value.join(", ") : String(value ?? ""); }
+  parts() { return this.input.value.split(/[,;\s]+/).filter((s) => s !== ""); }
+  get() { return this.parts().map((s) => { const p = parseNumber(s); return p.value ?? s; }); }
+  check() {
+    for (const s of this.parts()) {
+      const p = parseNumber(s);
+      if (p.error) return p.error;
+      const r = rangeError(p.value, this.itemSchema, "each", this.info.unit);
+      if (r) return r;
+    }
+    if (this.schema.minItems && this.parts().length < this.schema.minItems) return `at least ${this.schema.minItems} values`;
+    return null;
+  }
+}
+
+/** Anything the form has no widget for: edited as JSON. */
+class JsonField extends Field {
+  constructor(form, path, name, schema, required) {
+    super(form, path, name, schema, required);
+    this.input = el("textarea", { id: this.id, name: path, rows: 3, spellcheck: "false", class: "json" });
+    this.wire(this.input);
+  }
+  render() { return this.labelled(this.input, { hint: "JSON" }); }
+  set(v) { const value = v === undefined ? this.defaultValue : v; this.input.value = value === undefined ? "" : JSON.stringify(value); }
+  get() { const s = this.input.value.trim(); if (!s) return undefined; try { return JSON.parse(s); } catch { return s; } }
+  check() {
+    const s = this.input.value.trim();
+    if (!s) return this.required ? "required" : null;
+    try { JSON.parse(s); return null; } catch (err) { return `not valid JSON (${err.message})`; }
+  }
+}
+
+/** A nested block of fields, drawn as a fieldset; unknown keys are kept so the server can name them. */
+class ObjectField extends Field {
+  constructor(form, path, name, schema, required, { title, collapsible = false, open = true, omit = [] } = {}) {
+    super(form, path, name, schema, required);
+    this.title = title; this.collapsible = collapsible; this.open = open; this.omit = new Set(omit);
+    this.children = new Map();
+    this.extra = {};
+    this.choice = null;
+  }
+  render() {
+    const props = this.schema.properties || {};
+    const required = new Set(this.schema.required || []);
+    const names = Object.keys(props).filter((n) => !this.omit.has(n));
+    const exclusive = EXCLUSIVE_CHOICES.find((group) => group.every((n) => names.includes(n) && this.form.resolver.unwrapNullable(props[n]).nullable));
+    const body = el("div", { class: "group-body" });
+    for (const name of names) {
+      if (exclusive && exclusive.includes(name)) {
+        if (name === exclusive[0]) body.append(this.renderChoice(exclusive, props));
+        continue;
+      }
+      const child = this.form.makeField(`${this.path ? this.path + "." : ""}${name}`, name, props[name], required.has(name));
+      this.children.set(name, child);
+      body.append(child.render());
+    }
+    const legendText = this.title || (this.info.label + (this.info.help ? ` — ${this.info.help}` : ""));
+    if (this.collapsible) {
+      this.root = el("details", { class: "group", "data-path": this.path }, el("summary", { text: legendText }), this.errorEl, body);
+      this.root.open = this.open;
+    } else {
+      this.root = el("fieldset", { class: "group", "data-path": this.path }, el("legend", { text: legendText }), this.errorEl, body);
+    }
+    return this.root;
+  }
+  /** Radio buttons choosing one of several optional blocks (e.g. elements or Cartesian state). */
+  renderChoice(names, props) {
+    const groupName = nextId(`${this.path}-choice`);
+    const panes = new Map();
+    const radios = el("div", { class: "choice", role: "radiogroup", "aria-label": names.join(" or ") });
+    for (const name of names) {
+      const { inner } = this.form.resolver.unwrapNullable(props[name]);
+      const child = new ObjectField(this.form, `${this.path ? this.path + "." : ""}${name}`, name, inner, false,
+        { title: inner.description || inner.title || name });
+      this.children.set(name, child);
+      const pane = child.render();
+      panes.set(name, pane);
+      const radio = el("input", { type: "radio", name: groupName, value: name, id: `${groupName}-${name}` });
+      radio.addEventListener("change", () => { this.selectChoice(name); this.form.changed(); });
+      radios.append(el("label", { for: radio.id, class: "choice-option" }, radio, el("span", { text: name === "cartesian" ? "Cartesian state" : name === "elements" ? "Keplerian elements" : name })));
+    }
+    this.choice = { names, panes, radios };
+    return el("div", { class: "choice-block" }, radios, ...panes.values());
+  }
+  selectChoice(name) {
+    if (!this.choice) return;
+    this.choice.selected = name;
+    for (const [n, pane] of this.choice.panes) pane.hidden = n !== name;
+    for (const radio of this.choice.radios.querySelectorAll("input")) radio.checked = radio.value === name;
+  }
+  set(v) {
+    const value = v && typeof v === "object" ? v : {};
+    this.extra = {};
+    for (const [k, val] of Object.entries(value)) if (!this.children.has(k) && !this.omit.has(k)) this.extra[k] = val;
+    for (const [name, child] of this.children) child.set(value[name]);
+    if (this.choice) this.selectChoice(this.choice.names.find((n) => value[n] !== undefined && value[n] !== null) || this.choice.names[0]);
+  }
+  get() {
+    const out = {};
+    for (const [name, child] of this.children) {
+      if (this.choice && this.choice.names.includes(name)) {
+        if (name === this.choice.selected) out[name] = child.get();
+        continue;
+      }
+      const v = child.get();
+      if (v !== undefined) out[name] = v;
+    }
+    return { ...out, ...this.extra };
+  }
+  fields() {
+    const out = [this];
+    for (const child of this.children.values()) out.push(...child.fields());
+    return out;
+  }
+  validate() {
+    this.showError(null);
+    const errors = [];
+    for (const [name, child] of this.children) {
+      if (this.choice && this.choice.names.includes(name) && name !== this.choice.selected) { child.fields().forEach((f) => f.showError(null)); continue; }
+      errors.push(...child.validate());
+    }
+    return errors;
+  }
+  focus() { super.focus(); }
+}
+
+/** `Block | None`: a checkbox turns the block on or off. */
+class NullableObjectField extends Field {
+  constructor(form, path, name, schema, required) {
+    super(form, path, name, schema, required);
+    this.inner = new ObjectField(form, path, name, schema, required);
+    this.toggle = el("input", { type: "checkbox", id: this.id });
+    this.toggle.addEventListener("change", () => { this.inner.root.hidden = !this.toggle.checked; this.form.changed(); });
+  }
+  render() {
+    this.root = el("div", { class: "nullable-block", "data-path": `${this.path}?` },
+      el("label", { for: this.id, class: "field-bool" }, this.toggle, el("span", { class: "label-main", text: `Use ${this.info.label}` })),
+      this.inner.render());
+    return this.root;
+  }
+  set(v) { this.toggle.checked = v !== undefined && v !== null; this.inner.root.hidden = !this.toggle.checked; this.inner.set(v ?? {}); }
+  get() { return this.toggle.checked ? this.inner.get() : null; }
+  fields() { return this.inner.fields(); }
+  validate() { return this.toggle.checked ? this.inner.validate() : []; }
+  showError(msg) { this.inner.showError(msg); }
+}
+
+/** A discriminated union (e.g. a formation control law): pick the variant, then edit its fields. */
+class UnionField extends Field {
+  constructor(form, path, name, schema, required, union) {
+    super(form, path, name, schema, required);
+    this.union = union;
+    this.select = el("select", { id: this.id, name: `${path}.${union.prop}` });
+    for (const v of union.variants) this.select.append(el("option", { value: JSON.stringify(v.value), text: `${v.value}${v.schema.description ? " — " + v.schema.description : ""}` }));
+    this.select.addEventListener("change", () => { this.show(JSON.parse(this.select.value)); this.form.changed(); });
+    this.panes = new Map();
+  }
+  inputs() { return [this.select]; }
+  render() {
+    const body = el("div", { class: "group-body" });
+    const selField = el("div", { class: "field", "data-path": `${this.path}.${this.union.prop}` },
+      el("label", { for: this.id }, el("span", { class: "label-main", text: describeField(this.union.prop, {}).label })),
+      el("div", { class: "control" }, this.select));
+    body.append(selField);
+    for (const v of this.union.variants) {
+      const obj = new ObjectField(this.form, this.path, this.name, v.schema, true, { omit: [this.union.prop], title: `${v.value} parameters` });
+      this.panes.set(JSON.stringify(v.value), obj);
+      body.append(obj.render());
+    }
+    const title = GROUP_TITLES[this.name] || this.info.label;
+    this.root = el("fieldset", { class: "group", "data-path": this.path }, el("legend", { text: title }), this.errorEl, body);
+    return this.root;
+  }
+  show(value) {
+    this.current = JSON.stringify(value);
+    this.select.value = this.current;
+    for (const [k, pane] of this.panes) pane.root.hidden = k !== this.current;
+  }
+  set(v) {
+    const value = v && typeof v === "object" ? v : (this.defaultValue || {});
+    const disc = value[this.union.prop] ?? this.union.variants[0].value;
+    this.show(disc);
+    for (const [k, pane] of this.panes) pane.set(k === this.current ? value : {});
+  }
+  get() { return { [this.union.prop]: JSON.parse(this.current), ...this.panes.get(this.current).get() }; }
+  fields() { return [this, ...this.panes.get(this.current).fields()]; }
+  validate() { this.showError(null); return this.panes.get(this.current).validate(); }
+}
+
+/** The whole editor: a kind selector and one group per block of the chosen kind's spec. */
+export class SpecForm {
+  constructor(container, rootSchema, { onChange } = {}) {
+    this.container = container;
+    this.rootSchema = rootSchema;
+    this.resolver = new SchemaResolver(rootSchema);
+    this.onChange = onChange || (() => {});
+    this.kinds = this.kindSchemas(rootSchema);
+    this.generalErrors = el("div", { class: "form-errors", role: "alert", "aria-live": "polite" });
+  }
+
+  kindSchemas(root) {
+    const out = new Map();
+    const mapping = root.discriminator?.mapping;
+    if (mapping) {
+      for (const [kind, ref] of Object.entries(mapping)) out.set(kind, this.resolver.resolve({ $ref: ref }));
+    } else {
+      const options = root.oneOf || root.anyOf || [root];
+      for (const o of options) {
+        const s = this.resolver.resolve(o);
+        const k = s.properties?.kind;
+        out.set(k?.const ?? k?.default ?? k?.enum?.[0] ?? "job", s);
+      }
+    }
+    return out;
+  }
+
+  makeField(path, name, node, required) {
+    const { inner, nullable } = this.resolver.unwrapNullable(node);
+    const s = this.resolver.resolve(inner);
+    const union = !nullable && (s.oneOf || s.anyOf) ? this.resolver.unionVariants(s) : null;
+    if (union) return new UnionField(this, path, name, s, required, union);
+    if (s.const !== undefined) return new ConstField(this, path, name, s, required);
+    if (s.enum) return new EnumField(this, path, name, s, required, nullable);
+    if (s.type === "object" || s.properties) {
+      return nullable ? new NullableObjectField(this, path, name, s, required)
+        : new ObjectField(this, path, name, s, required, { title: GROUP_TITLES[name] });
+    }
+    if (s.type === "number" || s.type === "integer") return new NumberField(this, path, name, s, required, nullable);
+    if (s.type === "boolean") return new BoolField(this, path, name, s, required);
+    if (s.type === "string") return new TextField(this, path, name, s, required, nullable);
+    if (s.type === "array") {
+      const item = this.resolver.resolve(s.items || {});
+      if ((item.type === "number" || item.type === "integer") && s.minItems && s.minItems === s.maxItems && s.minItems <= 4) return new VectorField(this, path, name, s, required);
+      if (item.type === "number" || item.type === "integer") return new NumberListField(this, path, name, s, required);
+    }
+    return new JsonField(this, path, name, s, required);
+  }
+
+  /** Draws the form for ``kind``; keeps whatever of ``spec`` that kind has fields for. */
+  render(kind, spec = {}) {
+    this.kind = kind;
+    const schema = this.kinds.get(kind);
+    const props = schema.properties || {};
+    const required = new Set(schema.required || []);
+    this.container.replaceChildren();
+    this.groups = [];
+    this.container.append(this.generalErrors);
+    const scalars = Object.keys(props).filter((n) => n !== "kind" && !this.isBlock(props[n]));
+    const scenario = new ObjectField(this, "", "scenario", { properties: Object.fromEntries(scalars.map((n) => [n, props[n]])), required: [...required] },
+      true, { title: kind === "formation" ? "Scenario" : "Scenario and output" });
+    this.container.append(scenario.render());
+    this.groups.push(scenario);
+    for (const name of Object.keys(props)) {
+      if (name === "kind" || scalars.includes(name)) continue;
+      const field = this.makeField(name, name, props[name], required.has(name));
+      if (field instanceof ObjectField) {
+        field.title = GROUP_TITLES[name] || field.info.label;
+        field.collapsible = true;
+        field.open = !ADVANCED_GROUPS.has(name);
+      }
+      this.container.append(field.render());
+      this.groups.push(field);
+    }
+    this.set(spec);
+  }
+
+  isBlock(node) {
+    const { inner, nullable } = this.resolver.unwrapNullable(node);
+    const s = this.resolver.resolve(inner);
+    return !nullable && (s.type === "object" || Boolean(s.properties) || Boolean(this.resolver.unionVariants(s)));
+  }
+
+  set(spec) {
+    const value = { ...(spec || {}) };
+    delete value.kind;
+    const [scenario, ...blocks] = this.groups;
+    scenario.set(value);
+    const blockNames = new Set(blocks.map((b) => b.name));
+    // Unknown top-level keys sit with the scenario block so they are sent and named by the server.
+    for (const k of Object.keys(scenario.extra)) if (blockNames.has(k)) delete scenario.extra[k];
+    for (const block of blocks) block.set(value[block.name]);
+    this.clearErrors();
+  }
+
+  /** The spec as the form holds it (bad values included, so the server can name them too). */
+  get() {
+    const out = { kind: this.kind };
+    for (const g of this.groups) {
+      const v = g.get();
+      if (g.name === "scenario") Object.assign(out, v);
+      else if (v !== undefined) out[g.name] = v;
+    }
+    return out;
+  }
+
+  /** Checks every field; returns the errors and shows each at its field. */
+  validate() {
+    this.generalErrors.replaceChildren();
+    const errors = this.groups.flatMap((g) => g.validate());
+    if (errors.length) this.showGeneral(`${errors.length} field${errors.length > 1 ? "s need" : " needs"} attention before running.`, errors);
+    return errors;
+  }
+
+  clearErrors() {
+    this.generalErrors.replaceChildren();
+    for (const g of this.groups) for (const f of g.fields()) f.showError(null);
+  }
+
+  allFields() { return this.groups.flatMap((g) => g.fields()); }
+
+  /** The field a server error's dotted ``loc`` names (longest matching prefix). */
+  fieldFor(loc) {
+    const path = String(loc).replace(/\[\d+\]/g, "");
+    const byPath = new Map();
+    for (const f of this.allFields()) if (!byPath.has(f.path) || f instanceof ObjectField === false) byPath.set(f.path, f);
+    const parts = path.split(".");
+    for (let n = parts.length; n > 0; n--) {
+      const f = byPath.get(parts.slice(0, n).join("."));
+      if (f) return f;
+    }
+    return null;
+  }
+
+  /** Shows the service's 422 errors at the fields their ``loc`` names. */
+  showServerErrors(errors) {
+    this.clearErrors();
+    const unplaced = [];
+    const placed = [];
+    for (const e of errors) {
+      const field = this.fieldFor(e.loc);
+      const msg = `${e.msg}${e.value !== undefined && e.value !== null && typeof e.value !== "object" ? ` (got ${JSON.stringify(e.value)})` : ""}`;
+      if (field && field.path !== "") {
+        const previous = field.errorEl.textContent;
+        field.showError(previous ? `${previous}; ${msg}` : msg);
+        placed.push({ path: e.loc, msg, field });
+      } else {
+        unplaced.push({ path: e.loc, msg });
+      }
+    }
+    this.showGeneral(`The service refused the spec (${errors.length} error${errors.length > 1 ? "s" : ""}).`, [...placed, ...unplaced]);
+    placed[0]?.field.focus();
+    return { placed, unplaced };
+  }
+
+  showGeneral(title, errors) {
+    const list = el("ul", {}, errors.map((e) => el("li", {},
+      el("button", { type: "button", class: "link", onclick: () => e.field?.focus(), disabled: e.field ? null : true, text: e.path || "(spec)" }),
+      document.createTextNode(`: ${e.msg}`))));
+    this.generalErrors.replaceChildren(el("strong", { text: title }), list);
+  }
+
+  changed() { this.onChange(); }
+
+  /** Dotted paths of the numeric fields (sweep parameters). */
+  numericPaths() {
+    return this.allFields().filter((f) => f instanceof NumberField).map((f) => ({ path: f.path, label: `${f.path}${f.info.unit ? ` [${f.info.unit}]` : ""}` }));
+  }
+}
+
+export { el };
