@@ -1,0 +1,142 @@
+"""Share links (unguessable, read-only, one job) and exports (OEM 2.0, CSV, JSON, spec)."""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+from datetime import datetime
+
+import numpy as np
+import pytest
+
+from orbitdeck.jobs.presets import load_preset
+from orbitdeck.jobs.specs import parse_spec
+from tests.api.conftest import submit, wait_for
+
+
+@pytest.fixture(scope="module")
+def propagate_job(server):
+    spec = load_preset("thesis-table-3.1-20d-25x25")
+    spec.update(duration_days=0.1, name="share-export test")
+    with server.client() as c:
+        job_id = submit(c, spec)
+        assert wait_for(c, job_id, timeout=120)["status"] == "succeeded"
+    return job_id
+
+
+@pytest.fixture(scope="module")
+def formation_job(server):
+    with server.client() as c:
+        job_id = submit(c, load_preset("paper-pco"))
+        assert wait_for(c, job_id, timeout=120)["status"] == "succeeded"
+    return job_id
+
+
+def test_share_link_reveals_that_result_only(client, propagate_job):
+    r = client.post(f"/api/jobs/{propagate_job}/share")
+    assert r.status_code == 200
+    token, url = r.json()["token"], r.json()["url"]
+    assert url == f"/s/{token}"
+    assert len(base64.urlsafe_b64decode(token + "=" * (-len(token) % 4))) >= 16  # >= 128 bits
+    assert propagate_job not in token
+    status = client.get(f"/api/share/{token}").json()
+    assert status["status"] == "succeeded" and status["id"] is None
+    shared = client.get(f"/api/share/{token}/result", params={"max_points": 10}).json()
+    own = client.get(f"/api/jobs/{propagate_job}/result", params={"max_points": 10}).json()
+    assert shared == own
+    assert client.get(f"/api/share/{token}/export/spec").json() == own["spec"]
+
+
+def test_wrong_tokens_are_404_and_tokens_do_not_enumerate(client, propagate_job):
+    tokens = [client.post(f"/api/jobs/{propagate_job}/share").json()["token"] for _ in range(5)]
+    assert len(set(tokens)) == 5
+    # no shared prefix or counter: the tokens differ from the first character pairs on
+    assert len({t[:4] for t in tokens}) == 5
+    flipped = tokens[0][:-1] + ("A" if tokens[0][-1] != "A" else "B")
+    for bad in (flipped, "0" * 32, tokens[0][:-2], tokens[0] + "x", propagate_job):
+        r = client.get(f"/api/share/{bad}")
+        assert r.status_code == 404 and r.json() == {"detail": "no such share link"}
+        assert client.get(f"/api/share/{bad}/result").status_code == 404
+    # a job id is no share token, a share token is no job id
+    assert client.get(f"/api/jobs/{tokens[0]}").status_code == 404
+
+
+def _oem(text: str):
+    header, data = {}, []
+    in_meta = False
+    for line in text.splitlines():
+        if not line.strip() or line.startswith("COMMENT"):
+            continue
+        if line == "META_START":
+            in_meta = True
+            continue
+        if line == "META_STOP":
+            in_meta = False
+            continue
+        if "=" in line:
+            k, v = (s.strip() for s in line.split("=", 1))
+            header[k] = v
+        else:
+            assert not in_meta
+            data.append(line.split())
+    return header, data
+
+
+def test_oem_export_of_lunar_trajectory(client, propagate_job):
+    r = client.get(f"/api/jobs/{propagate_job}/export/oem")
+    assert r.status_code == 200 and "attachment" in r.headers["content-disposition"]
+    header, rows = _oem(r.text)
+    assert header["CCSDS_OEM_VERS"] == "2.0"
+    assert header["CENTER_NAME"] == "MOON" and header["TIME_SYSTEM"] == "TDB"
+    assert header["REF_FRAME"] == "MOON_ME" and header["REF_FRAME_EPOCH"] == header["START_TIME"]
+    result = client.get(f"/api/jobs/{propagate_job}/result").json()
+    assert len(rows) == len(result["t_s"])
+    # epoch: 2007-03-01T00:00:00 UTC + (TAI-UTC 33 s + 32.184 s) = TT; TDB - TT within 2 ms
+    t0 = datetime.fromisoformat(rows[0][0])
+    offset = (t0 - datetime(2007, 3, 1)).total_seconds()
+    assert abs(offset - 65.184) < 0.002
+    t_last = datetime.fromisoformat(rows[-1][0])
+    assert (t_last - t0).total_seconds() == pytest.approx(result["t_s"][-1], abs=1e-6)
+    state = np.array([[float(x) for x in row[1:]] for row in rows])
+    assert np.allclose(state[:, :3], result["r_inertial_km"], atol=1e-9, rtol=0)
+    assert np.allclose(state[:, 3:], result["v_inertial_kms"], atol=1e-12, rtol=0)
+    rot = _oem(client.get(f"/api/jobs/{propagate_job}/export/oem", params={"frame": "rotating"}).text)
+    assert "REF_FRAME_EPOCH" not in rot[0]
+    assert np.allclose([[float(x) for x in row[1:4]] for row in rot[1]], result["r_rotating_km"], atol=1e-9, rtol=0)
+
+
+def test_oem_export_of_formation_is_about_the_central_body(client, formation_job):
+    header, rows = _oem(client.get(f"/api/jobs/{formation_job}/export/oem").text)
+    assert header["CENTER_NAME"] == "EARTH" and header["TIME_SYSTEM"] == "TDB"
+    result = client.get(f"/api/jobs/{formation_job}/result").json()
+    spec = result["spec"]
+    radius_km = spec["target"]["orbit_radius_km"]
+    n = math.sqrt(398600.4418 / radius_km**3)
+    state = np.array([[float(x) for x in row[1:]] for row in rows])
+    t = np.array(result["t_s"])
+    target = radius_km * np.stack([np.cos(n * t), np.sin(n * t), 0 * t], axis=1)
+    # the chaser's distance from the target is the CW relative distance (rotation keeps lengths)
+    rel = np.linalg.norm(np.array(result["r_rel_m"]), axis=1) / 1000.0
+    assert np.allclose(np.linalg.norm(state[:, :3] - target, axis=1), rel, atol=1e-8, rtol=0)
+    # at t = 0 the velocity is the target's circular speed plus the relative velocity
+    v0 = np.array(result["v_rel_ms"][0]) / 1000.0
+    r0 = np.array(result["r_rel_m"][0]) / 1000.0
+    expected_v0 = np.array([v0[0] - n * r0[1], v0[1] + n * (radius_km + r0[0]), v0[2]])
+    assert np.allclose(state[0, 3:], expected_v0, atol=1e-12, rtol=0)
+
+
+def test_csv_json_and_spec_exports(client, propagate_job):
+    result = client.get(f"/api/jobs/{propagate_job}/result").json()
+    csv_text = client.get(f"/api/jobs/{propagate_job}/export/csv").text
+    lines = csv_text.strip().split("\n")
+    head = lines[0].split(",")
+    assert head[:2] == ["t_s", "epoch_tdb"] and "r_inertial_km_x" in head and "elements.a_km" in head
+    assert len(lines) == 1 + len(result["t_s"])
+    col = head.index("elements.a_km")
+    assert [float(l.split(",")[col]) for l in lines[1:]] == result["elements"]["a_km"]
+    assert client.get(f"/api/jobs/{propagate_job}/export/json").json() == result
+    spec_text = client.get(f"/api/jobs/{propagate_job}/export/spec").text
+    spec = json.loads(spec_text)
+    assert parse_spec(spec).model_dump(mode="json") == result["spec"]  # re-runnable with `orbitdeck run`
+    assert client.get(f"/api/jobs/{propagate_job}/export/pdf").status_code == 422
