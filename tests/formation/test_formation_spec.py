@@ -34,6 +34,7 @@ def _err(spec):
      "initial_relative.v_ms", "v_ms[1] = 0"),
     ({"law": "pco", "initial_relative": {"r_m": [100, 0, 0]}}, "initial_relative", "allowed only"),
     ({"law": "forced-circular", "params": {"form": "single-axis", "beta": [0, 0, 1]}}, "params.beta", "only with form"),
+    ({"law": "sun-tracking", "target": {"central_body": "moon"}}, "target.central_body", "allowed central_body"),
 ])
 def test_invalid_parameters_are_refused_with_field_and_range(spec, loc, words):
     e = _err(spec)

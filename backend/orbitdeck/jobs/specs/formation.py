@@ -417,6 +417,9 @@ class FormationSpec(StrictModel):
             _raise_at(("duration_orbits",), self.duration_orbits, "give duration_s or duration_orbits, not both")
         if self.output_step_s is not None and self.samples is not None:
             _raise_at(("samples",), self.samples, "give output_step_s or samples, not both")
+        if self.law == "sun-tracking" and self.target.central_body != "earth":
+            _raise_at(("target", "central_body"), self.target.central_body,
+                      "sun-tracking follows the Sun about an equatorial Earth orbit (§4.3); allowed central_body = 'earth'")
         if self.law in NEEDS_INITIAL and self.initial_relative is None:
             _raise_at(("initial_relative",), None, f"law {self.law!r} needs initial_relative {{r_m, v_ms}}")
         if self.initial_relative is not None:
