@@ -49,133 +49,176 @@ LAGRANGE_POINTS = 8
 
 
 @nb.njit(cache=True, inline="always")
-def _lagrange_row(tab, t, t_first, dt, col0, ncols, out):
-    """8-point Lagrange interpolation of columns col0..col0+ncols of a uniform table at time t."""
+def _lagrange_weights(t, t_first, dt, n_rows):
+    """First row and the 8 weights of the Lagrange polynomial through the table rows around t."""
     x = (t - t_first) / dt
     i0 = int(np.floor(x)) - 3
     if i0 < 0:
         i0 = 0
-    if i0 > tab.shape[0] - LAGRANGE_POINTS:
-        i0 = tab.shape[0] - LAGRANGE_POINTS
-    for c in range(ncols):
-        out[c] = 0.0
+    if i0 > n_rows - LAGRANGE_POINTS:
+        i0 = n_rows - LAGRANGE_POINTS
+    w = np.empty(LAGRANGE_POINTS)
     for j in range(LAGRANGE_POINTS):
-        w = 1.0
-        xj = i0 + j
+        wj = 1.0
         for k in range(LAGRANGE_POINTS):
             if k != j:
-                w *= (x - (i0 + k)) / (xj - (i0 + k))
-        for c in range(ncols):
-            out[c] += w * tab[xj, col0 + c]
+                wj *= (x - (i0 + k)) / (j - k)
+        w[j] = wj
+    return i0, w
 
 
 @nb.njit(cache=True, inline="always")
-def _third_body(r, rb, mu, out, G, with_gradient):
-    """Tidal acceleration of a body at rb on a satellite at r (Moon-centred) and its gradient."""
-    dx, dy, dz = r[0] - rb[0], r[1] - rb[1], r[2] - rb[2]
+def _lagrange_row(tab, t, t_first, dt, col0, ncols, out):
+    """8-point Lagrange interpolation of columns col0..col0+ncols of a uniform table at time t."""
+    i0, w = _lagrange_weights(t, t_first, dt, tab.shape[0])
+    for c in range(ncols):
+        acc = 0.0
+        for j in range(LAGRANGE_POINTS):
+            acc += w[j] * tab[i0 + j, col0 + c]
+        out[c] = acc
+
+
+@nb.njit(cache=True, inline="always")
+def _third_body(r, bx, by, bz, mu, out):
+    """Tidal acceleration of a body at (bx, by, bz) on a satellite at r (Moon-centred), added to out."""
+    dx, dy, dz = r[0] - bx, r[1] - by, r[2] - bz
     d2 = dx * dx + dy * dy + dz * dz
-    d = np.sqrt(d2)
-    d3 = d2 * d
-    rb3 = (rb[0] * rb[0] + rb[1] * rb[1] + rb[2] * rb[2]) ** 1.5
-    out[0] += -mu * dx / d3 - mu * rb[0] / rb3
-    out[1] += -mu * dy / d3 - mu * rb[1] / rb3
-    out[2] += -mu * dz / d3 - mu * rb[2] / rb3
-    if with_gradient:
-        d5 = d3 * d2
-        dv = (dx, dy, dz)
-        for i in range(3):
-            for j in range(3):
-                G[i, j] += -mu * ((1.0 if i == j else 0.0) / d3 - 3.0 * dv[i] * dv[j] / d5)
+    d3 = d2 * np.sqrt(d2)
+    b3 = (bx * bx + by * by + bz * bz) ** 1.5
+    out[0] += -mu * dx / d3 - mu * bx / b3
+    out[1] += -mu * dy / d3 - mu * by / b3
+    out[2] += -mu * dz / d3 - mu * bz / b3
+
+
+@nb.njit(cache=True, inline="always")
+def _third_body_gradient(r, bx, by, bz, mu, G):
+    dx, dy, dz = r[0] - bx, r[1] - by, r[2] - bz
+    d2 = dx * dx + dy * dy + dz * dz
+    d3 = d2 * np.sqrt(d2)
+    d5 = d3 * d2
+    dv = (dx, dy, dz)
+    for i in range(3):
+        for j in range(3):
+            G[i, j] += -mu * ((1.0 if i == j else 0.0) / d3 - 3.0 * dv[i] * dv[j] / d5)
+
+
+@nb.njit(cache=True, inline="always")
+def _frame_rate(t, m):
+    """(ωx, ωy, ωz, ω̇x, ω̇y, ω̇z) of the rotating frame in its own axes (rad/s, rad/s²)."""
+    pf, pi, rot = m[0], m[1], m[4]
+    if pi[PI_TRUE_ROTATION] != 0:
+        i0, w = _lagrange_weights(t, pf[PF_T_FIRST], pf[PF_DT_TABLE], rot.shape[0])
+        q = np.zeros(6)
+        for j in range(LAGRANGE_POINTS):
+            for c in range(6):
+                q[c] += w[j] * rot[i0 + j, 9 + c]
+        return q[0], q[1], q[2], q[3], q[4], q[5]
+    return 0.0, 0.0, pf[PF_OMEGA], 0.0, 0.0, 0.0
 
 
 @nb.njit(cache=True)
 def frame_rate(t, m, w, wdot):
     """Angular velocity ω and ω̇ of the rotating frame (rad/s, rad/s², rotating axes)."""
-    pf, pi, rot = m[0], m[1], m[4]
-    if pi[PI_TRUE_ROTATION] != 0:
-        buf = np.empty(6)
-        _lagrange_row(rot, t, pf[PF_T_FIRST], pf[PF_DT_TABLE], 9, 6, buf)
-        for i in range(3):
-            w[i] = buf[i]
-            wdot[i] = buf[3 + i]
-    else:
-        w[0] = 0.0
-        w[1] = 0.0
-        w[2] = pf[PF_OMEGA]
-        wdot[0] = 0.0
-        wdot[1] = 0.0
-        wdot[2] = 0.0
+    w[0], w[1], w[2], wdot[0], wdot[1], wdot[2] = _frame_rate(t, m)
+
+
+@nb.njit(cache=True, inline="always")
+def _bodies(t, m):
+    """Moon→Earth and Moon→Sun (rotating frame, km) interpolated from the table."""
+    pf, eph = m[0], m[3]
+    i0, w = _lagrange_weights(t, pf[PF_T_FIRST], pf[PF_DT_TABLE], eph.shape[0])
+    ex = ey = ez = sx = sy = sz = 0.0
+    for j in range(LAGRANGE_POINTS):
+        row = eph[i0 + j]
+        ex += w[j] * row[0]
+        ey += w[j] * row[1]
+        ez += w[j] * row[2]
+        sx += w[j] * row[3]
+        sy += w[j] * row[4]
+        sz += w[j] * row[5]
+    return ex, ey, ez, sx, sy, sz
+
+
+@nb.njit(cache=True, inline="always")
+def _add_frame_terms(r, v, wx, wy, wz, dx, dy, dz, out):
+    """−2ω×v − ω×(ω×r) − ω̇×r."""
+    wr = wx * r[0] + wy * r[1] + wz * r[2]
+    ww = wx * wx + wy * wy + wz * wz
+    out[0] += -2.0 * (wy * v[2] - wz * v[1]) + ww * r[0] - wr * wx - (dy * r[2] - dz * r[1])
+    out[1] += -2.0 * (wz * v[0] - wx * v[2]) + ww * r[1] - wr * wy - (dz * r[0] - dx * r[2])
+    out[2] += -2.0 * (wx * v[1] - wy * v[0]) + ww * r[2] - wr * wz - (dx * r[1] - dy * r[0])
+
+
+@nb.njit(cache=True, inline="always")
+def _natural(t, r, v, m, out):
+    pf, pi, grav = m[0], m[1], m[2]
+    gravity_acceleration(r, grav, pi[PI_NMAX], pi[PI_MMAX], pf[PF_MU], pf[PF_R], out)
+    if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
+        ex, ey, ez, sx, sy, sz = _bodies(t, m)
+        if pi[PI_EARTH] != 0:
+            _third_body(r, ex, ey, ez, pf[PF_MU_EARTH], out)
+        if pi[PI_SUN] != 0:
+            _third_body(r, sx, sy, sz, pf[PF_MU_SUN], out)
+    wx, wy, wz, dx, dy, dz = _frame_rate(t, m)
+    _add_frame_terms(r, v, wx, wy, wz, dx, dy, dz, out)
 
 
 @nb.njit(cache=True)
-def _acceleration(t, r, v, m, out, Ar, Av, with_partials):
-    pf, pi, grav, eph = m[0], m[1], m[2], m[3]
-    if with_partials:
-        gravity_acceleration_gradient(r, grav, pi[PI_NMAX], pi[PI_MMAX], pf[PF_MU], pf[PF_R], out, Ar)
-    else:
-        gravity_acceleration(r, grav, pi[PI_NMAX], pi[PI_MMAX], pf[PF_MU], pf[PF_R], out)
+def _with_partials(t, r, v, m, out, Ar, Av):
+    pf, pi, grav = m[0], m[1], m[2]
+    gravity_acceleration_gradient(r, grav, pi[PI_NMAX], pi[PI_MMAX], pf[PF_MU], pf[PF_R], out, Ar)
     if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
-        bodies = np.empty(6)
-        _lagrange_row(eph, t, pf[PF_T_FIRST], pf[PF_DT_TABLE], 0, 6, bodies)
+        ex, ey, ez, sx, sy, sz = _bodies(t, m)
         if pi[PI_EARTH] != 0:
-            _third_body(r, bodies[0:3], pf[PF_MU_EARTH], out, Ar, with_partials)
+            _third_body(r, ex, ey, ez, pf[PF_MU_EARTH], out)
+            _third_body_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
         if pi[PI_SUN] != 0:
-            _third_body(r, bodies[3:6], pf[PF_MU_SUN], out, Ar, with_partials)
-    w = np.empty(3)
-    wd = np.empty(3)
-    frame_rate(t, m, w, wd)
-    # −2ω×v − ω×(ω×r) − ω̇×r
-    wr = w[0] * r[0] + w[1] * r[1] + w[2] * r[2]
-    ww = w[0] * w[0] + w[1] * w[1] + w[2] * w[2]
-    out[0] += -2.0 * (w[1] * v[2] - w[2] * v[1]) + ww * r[0] - wr * w[0] - (wd[1] * r[2] - wd[2] * r[1])
-    out[1] += -2.0 * (w[2] * v[0] - w[0] * v[2]) + ww * r[1] - wr * w[1] - (wd[2] * r[0] - wd[0] * r[2])
-    out[2] += -2.0 * (w[0] * v[1] - w[1] * v[0]) + ww * r[2] - wr * w[2] - (wd[0] * r[1] - wd[1] * r[0])
-    if with_partials:
-        # ∂/∂r of −ω×(ω×r) − ω̇×r = |ω|² I − ω ωᵀ − [ω̇]× ; ∂/∂v of −2ω×v = −2[ω]×
-        for i in range(3):
-            for j in range(3):
-                Ar[i, j] += (ww if i == j else 0.0) - w[i] * w[j]
-        Ar[0, 1] += wd[2]
-        Ar[0, 2] += -wd[1]
-        Ar[1, 0] += -wd[2]
-        Ar[1, 2] += wd[0]
-        Ar[2, 0] += wd[1]
-        Ar[2, 1] += -wd[0]
-        Av[0, 0] = 0.0
-        Av[0, 1] = 2.0 * w[2]
-        Av[0, 2] = -2.0 * w[1]
-        Av[1, 0] = -2.0 * w[2]
-        Av[1, 1] = 0.0
-        Av[1, 2] = 2.0 * w[0]
-        Av[2, 0] = 2.0 * w[1]
-        Av[2, 1] = -2.0 * w[0]
-        Av[2, 2] = 0.0
+            _third_body(r, sx, sy, sz, pf[PF_MU_SUN], out)
+            _third_body_gradient(r, sx, sy, sz, pf[PF_MU_SUN], Ar)
+    wx, wy, wz, dx, dy, dz = _frame_rate(t, m)
+    _add_frame_terms(r, v, wx, wy, wz, dx, dy, dz, out)
+    # ∂/∂r of −ω×(ω×r) − ω̇×r = |ω|² I − ω ωᵀ − [ω̇]× ; ∂/∂v of −2ω×v = −2[ω]×
+    w = (wx, wy, wz)
+    ww = wx * wx + wy * wy + wz * wz
+    for i in range(3):
+        for j in range(3):
+            Ar[i, j] += (ww if i == j else 0.0) - w[i] * w[j]
+    Ar[0, 1] += dz
+    Ar[0, 2] += -dy
+    Ar[1, 0] += -dz
+    Ar[1, 2] += dx
+    Ar[2, 0] += dy
+    Ar[2, 1] += -dx
+    Av[0, 0] = 0.0
+    Av[0, 1] = 2.0 * wz
+    Av[0, 2] = -2.0 * wy
+    Av[1, 0] = -2.0 * wz
+    Av[1, 1] = 0.0
+    Av[1, 2] = 2.0 * wx
+    Av[2, 0] = 2.0 * wy
+    Av[2, 1] = -2.0 * wx
+    Av[2, 2] = 0.0
 
 
 @nb.njit(types.void(f8, vec, vec, MODEL_TYPE, vec), cache=True)
 def natural_acceleration(t, r, v, m, out3):
     """Rotating-frame acceleration without control (eqs 3.30-3.32 with u = 0), km/s²."""
-    dummy = np.empty((3, 3))
-    _acceleration(t, r, v, m, out3, dummy, dummy, False)
+    _natural(t, r, v, m, out3)
 
 
 @nb.njit(types.void(f8, vec, vec, MODEL_TYPE, vec, mat, mat), cache=True)
 def acceleration_partials(t, r, v, m, a3, A_r, A_v):
     """The acceleration and its exact partials ∂a/∂r (gravity gradient, tidal, centrifugal) and ∂a/∂v (Coriolis)."""
-    _acceleration(t, r, v, m, a3, A_r, A_v, True)
+    _with_partials(t, r, v, m, a3, A_r, A_v)
 
 
 @nb.njit(types.void(f8, vec, MODEL_TYPE, vec), cache=True)
 def state_rhs(t, y, m, out):
     """ẋ = f(x) for x = [r, v] in the rotating frame (eqs 3.27-3.32), u = 0."""
-    a = np.empty(3)
-    natural_acceleration(t, y[0:3], y[3:6], m, a)
     out[0] = y[3]
     out[1] = y[4]
     out[2] = y[5]
-    out[3] = a[0]
-    out[4] = a[1]
-    out[5] = a[2]
+    _natural(t, y[0:3], y[3:6], m, out[3:6])
 
 
 def omega_rotating(t, m):

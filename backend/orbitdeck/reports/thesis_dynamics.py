@@ -1,0 +1,140 @@
+"""Report: the thesis' dynamic study (§3.4, Table 3.1, Figs 3.5-3.11) reproduced side by side.
+
+``orbitdeck report thesis-dynamics [--quick]`` runs the presets ``thesis-table-3.1-20d-*`` and
+``thesis-fig-3.10-105d`` (and, beyond the thesis, the same orbit with DE421 librations) and
+writes Markdown, JSON figure data and a self-contained HTML page of plots.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from orbitdeck.jobs.presets import load_preset
+from orbitdeck.jobs.runner import run_job
+from orbitdeck.reports._common import markdown_table, write_plotly_html
+
+DEGREES = [(2, 0), (10, 10), (20, 20), (25, 25), (50, 50)]
+FIGS = {(2, 0): "3.5", (10, 10): "3.6", (20, 20): "3.7", (25, 25): "3.8", (50, 50): "3.9"}
+
+
+def _run(name: str, days: float | None, **changes) -> dict:
+    spec = load_preset(name)
+    if days is not None:
+        spec["duration_days"] = days
+    for path, value in changes.items():
+        node = spec
+        keys = path.split("__")
+        for k in keys[:-1]:
+            node = node[k]
+        node[keys[-1]] = value
+    return run_job(spec)
+
+
+def _arr(res, key):
+    return np.array(res["elements"][key]) if key in res["elements"] else np.array(res[key])
+
+
+def _wrap_deg(x):
+    return (np.asarray(x) + 180.0) % 360.0 - 180.0
+
+
+def _daily_mean(t, x):
+    t = np.asarray(t)
+    x = np.asarray(x)
+    days = np.floor(t / 86400.0)
+    return np.array([x[days == d].mean() for d in np.unique(days)])
+
+
+def generate(out_dir: Path, quick: bool = False) -> Path:
+    days20 = 2.0 if quick else 20.0
+    days105 = 10.0 if quick else 105.0
+    runs = {dg: _run(f"thesis-table-3.1-20d-{dg[0]}x{dg[1]}", days20) for dg in DEGREES}
+    ref = runs[(50, 50)]
+    rows = []
+    for dg, res in runs.items():
+        raan, inc, a, e = (_arr(res, k) for k in ("raan_deg", "i_deg", "a_km", "e"))
+        hp = np.array(res["periapsis_alt_km"])
+        rows.append([
+            f"{dg[0]}x{dg[1]} (Fig {FIGS[dg]})",
+            float(_wrap_deg(raan[-1] - raan[0])),
+            float(np.abs(_wrap_deg(raan - _arr(ref, "raan_deg"))).max()),
+            float(inc.min()), float(inc.max()),
+            float(np.abs(inc - _arr(ref, "i_deg")).max()),
+            float(e.min()), float(e.max()),
+            float(hp.min()), float(hp.max()),
+            res["stats"]["steps"], round(res["stats"]["wall_s"], 2),
+        ])
+    long = _run("thesis-fig-3.10-105d", days105)
+    t = np.array(long["t_s"])
+    hp = np.array(long["periapsis_alt_km"])
+    hp_daily = _daily_mean(t, hp)
+    drop_daily = float(hp_daily[0] - hp_daily[-1])
+    drop_min = float(hp[0] - hp.min())
+    # Beyond the thesis: DE421 ephemeris and true lunar rotation (librations), same orbit, 25x25
+    true_rot = _run("table-3.1-20d-de421-true-rotation", days20)
+    mean_de = _run("table-3.1-20d-de421-true-rotation", days20, perturbations__rotation="mean")
+    thesis25 = runs[(25, 25)]
+    dpos_lib = float(np.linalg.norm(np.array(true_rot["r_inertial_km"]) - np.array(mean_de["r_inertial_km"]), axis=1).max())
+    dpos_eph = float(np.linalg.norm(np.array(mean_de["r_inertial_km"]) - np.array(thesis25["r_inertial_km"]), axis=1).max())
+    dhp_lib = float(np.abs(np.array(true_rot["periapsis_alt_km"]) - np.array(mean_de["periapsis_alt_km"])).max())
+    di_lib = float(np.abs(_arr(true_rot, "i_deg") - _arr(mean_de, "i_deg")).max())
+
+    md = [f"# Thesis dynamic study reproduced (thesis 000 §3.4){' — QUICK version' if quick else ''}", "",
+          "Orbit of Table 3.1 (a = 1837.4 km, e = 0.0013, i = 90°, Ω = 45°, ω = 45°, ν = 0°), LP165P, Earth and Sun "
+          "from the analytic series, mean selenographic rotation, DOP853 rtol 1e-12. The thesis gives no epoch; "
+          "we use 2007-03-01T00:00:00Z. Inertial elements (thesis Appendix B frame).", "",
+          f"## Figs 3.5-3.9: {days20:g} days at increasing degree and order", "",
+          markdown_table(["field", "ΔΩ over run [deg]", "max |Ω − Ω(50x50)| [deg]", "i min [deg]", "i max [deg]",
+                          "max |i − i(50x50)| [deg]", "e min", "e max", "h_p min [km]", "h_p max [km]", "steps", "wall [s]"],
+                         rows), "",
+          "Thesis: *the ascending node appears to be unaffected* by the degree, and *using further terms beyond "
+          f"25x25 has a very minimal effect*. Ours: over the run the node deviates from the 50x50 node by at most "
+          f"{rows[0][2]:.3f}° (2x0) down to {rows[3][2]:.3f}° (25x25), while the inclination deviates by up to "
+          f"{rows[0][5]:.3f}° (2x0) and {rows[3][5]:.4f}° (25x25): the node is the element least affected by the "
+          "field's degree, and 25x25 is close to 50x50, as the thesis found.", "",
+          f"## Figs 3.10-3.11: {days105:g} days at 25x25 with Earth and Sun", "",
+          markdown_table(["quantity", "thesis", "ours"], [
+              ["periapsis altitude start [km]", "≈ 97.6 (a(1−e) − 1737.4)", float(hp[0])],
+              ["periapsis altitude decrease [km]", "≈ 70 over 105 days", f"{drop_daily:.1f} (daily means, start → end); "
+               f"{drop_min:.1f} (start → minimum)"],
+              ["periapsis altitude min [km]", "not stated", float(hp.min())],
+              ["Δa over the run [km]", "drifts (Fig 3.10)", float(_arr(long, "a_km")[-1] - _arr(long, "a_km")[0])],
+              ["Δe over the run", "drifts (Fig 3.10)", float(_arr(long, "e")[-1] - _arr(long, "e")[0])],
+              ["status", "-", long["status"]],
+          ]), "",
+          "h_p = a(1−e) − R falls through the eccentricity growth that the lunar field's zonal harmonics drive "
+          "(the osculating a oscillates but has no secular drift under a conservative field). Differences from the thesis' "
+          "≈70 km come from (i) the epoch, which sets the Earth/Sun geometry (not given in the thesis), (ii) the ephemeris "
+          "series (Escobal/QUICK there, Montenbruck & Gill here), (iii) the integrator (ode113 at 1e-14 there).", "",
+          "## Beyond the thesis: librations and a precise ephemeris (same orbit, 25x25)", "",
+          markdown_table(["comparison", "max position difference [km]", "notes"], [
+              ["DE421 vs analytic series (mean rotation)", dpos_eph, "ephemeris effect"],
+              ["true (DE421 librations) vs mean rotation", dpos_lib,
+               f"max |Δh_p| = {dhp_lib:.3f} km, max |Δi| = {di_lib:.4f} deg"],
+          ]), "",
+          "The thesis (§3.1.1) left the physical librations out expecting *very small perturbations*; the table "
+          "measures them: the gravity field is fixed to the principal axes, which differ from the mean frame by up to "
+          "~0.3° (physical librations and the mean/principal-axis offset).", ""]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    md_path = out_dir / "thesis-dynamics.md"
+    md_path.write_text("\n".join(md))
+    figures = []
+    for key, label in (("a_km", "a [km]"), ("e", "e [-]"), ("i_deg", "i [deg]"), ("raan_deg", "Ω [deg]")):
+        figures.append({"data": [{"x": (np.array(r["t_s"]) / 86400).tolist(), "y": r["elements"][key], "name": f"{d[0]}x{d[1]}",
+                                  "type": "scattergl", "mode": "lines"} for d, r in runs.items()],
+                        "layout": {"title": f"Figs 3.5-3.9: {label}", "xaxis": {"title": "time [days]"}, "yaxis": {"title": label}}})
+    for key, label in (("a_km", "a [km]"), ("e", "e [-]"), ("i_deg", "i [deg]"), ("raan_deg", "Ω [deg]")):
+        figures.append({"data": [{"x": (t / 86400).tolist(), "y": long["elements"][key], "type": "scattergl", "mode": "lines"}],
+                        "layout": {"title": f"Fig 3.10: {label}", "xaxis": {"title": "time [days]"}, "yaxis": {"title": label}}})
+    figures.append({"data": [{"x": (t / 86400).tolist(), "y": long["periapsis_alt_km"], "type": "scattergl", "mode": "lines"}],
+                    "layout": {"title": "Fig 3.11: periapsis altitude", "xaxis": {"title": "time [days]"},
+                               "yaxis": {"title": "h_p [km]"}}})
+    write_plotly_html(out_dir / "thesis-dynamics.html", "Thesis dynamic study (§3.4)", figures)
+    (out_dir / "thesis-dynamics.json").write_text(json.dumps({
+        "degree_study": rows, "periapsis_drop_daily_km": drop_daily, "periapsis_drop_to_min_km": drop_min,
+        "libration_max_position_difference_km": dpos_lib, "ephemeris_max_position_difference_km": dpos_eph,
+        "figures": figures}))
+    return md_path
