@@ -2,11 +2,10 @@
 
 import math
 
-import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from helpers import N, T, designs
+from formation_helpers import N, T, designs
 from orbitdeck.formation.budgets import (
     axis_impulse, dv_gimballed, dv_per_axis, propellant_mass, propellant_mass_small_dv, static_dv_x, static_dv_z,
 )

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from helpers import N, T
+from formation_helpers import N, T
 from orbitdeck.formation.bodies import mean_motion, target_orbit
 from orbitdeck.formation.cw import (
     along_track_drift_rate, ballistic_state, cw_acceleration, no_drift_ydot, pco_initial_state,

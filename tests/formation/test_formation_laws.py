@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from helpers import N, S, T, cw_residual, designs
+from formation_helpers import N, S, T, cw_residual, designs
 from orbitdeck.formation.laws.circular import (
     circle_state, design_general_circle, design_single_axis, general_circle_thrust, single_axis_thrust,
 )

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from helpers import N, T, designs
+from formation_helpers import N, T, designs
 from orbitdeck.formation.bodies import target_orbit
 from orbitdeck.formation.laws.static import design_static
 from orbitdeck.formation.verify import compare, cw_rhs_factory, nonlinear_rhs_factory

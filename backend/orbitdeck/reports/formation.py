@@ -25,7 +25,7 @@ from orbitdeck.formation.laws.sun_tracking import (
 from orbitdeck.formation.verify import compare
 from orbitdeck.jobs.presets import load_preset
 from orbitdeck.jobs.runner import run_job
-from orbitdeck.physics.constants import OBLIQUITY_J2000_RAD, STANDARD_GRAVITY_M_S2
+from orbitdeck.physics.constants import STANDARD_GRAVITY_M_S2
 
 DAY = 86400.0
 YEARS = {"Julian year 365.25 d (ours)": 365.25 * DAY, "365 d": 365.0 * DAY,
