@@ -11,6 +11,7 @@ $(STAMP): backend/pyproject.toml
 	$(PY) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e "backend[test]"
+	$(BIN)/orbitdeck warmup
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -85,6 +85,17 @@ def _cmd_report(args) -> int:
     return 0
 
 
+def _cmd_warmup(args) -> int:
+    from orbitdeck.warmup import warmup
+
+    total = 0.0
+    for name, seconds in warmup().items():
+        total += seconds
+        print(f"{seconds:8.2f} s  {name}")
+    print(f"{total:8.2f} s  total (compiled kernels are cached; the next run loads them)")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="orbitdeck", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -110,6 +121,9 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out-dir", default="reports/out")
     p.add_argument("--quick", action="store_true", help="short versions of the long runs")
     p.set_defaults(func=_cmd_report)
+
+    p = sub.add_parser("warmup", help="compile and cache the numba kernels, and report the compile time")
+    p.set_defaults(func=_cmd_warmup)
 
     args = parser.parse_args(argv)
     return args.func(args)

@@ -147,3 +147,24 @@ def test_unnormalized_sha_is_normalized_on_reading(field, tmp_path):
     g = read_sha(tmp_path / "u.sha")
     assert np.allclose(g.C, f.C, rtol=1e-13, atol=1e-25)
     assert math.isclose(normalization_factor(2, 0), math.sqrt(5.0))
+
+
+def test_potential_matches_thesis_eq_3_69_with_unnormalized_legendre_functions(field):
+    """Independent path: U of thesis eq 3.69 from SciPy's associated Legendre functions (Condon-
+    Shortley phase removed) and de-normalized coefficients C = C̄ Nnm, in spherical coordinates."""
+    from scipy.special import lpmv
+
+    deg = 20
+    k = GravityKernel(field, deg, deg)
+    mu, R = field.mu_km3_s2, field.radius_km
+    for r in _points(8):
+        rn = np.linalg.norm(r)
+        lat = np.arcsin(r[2] / rn)
+        lon = np.arctan2(r[1], r[0])
+        total = 1.0
+        for n in range(2, deg + 1):
+            for m in range(n + 1):
+                P = (-1) ** m * lpmv(m, n, np.sin(lat))
+                N = normalization_factor(n, m)
+                total += (R / rn) ** n * P * (field.C[n, m] * N * np.cos(m * lon) + field.S[n, m] * N * np.sin(m * lon))
+        assert k.potential(r) == pytest.approx(mu / rn * total, rel=1e-13)

@@ -328,12 +328,8 @@ def build_force_model(
     kernel = GravityKernel(field, degree, order)
     dt = TABLE_STEP_S
     t_grid = np.arange(-5 * dt, duration_s + 6 * dt, dt)
-    need_tables = earth or sun or rotation == "true"
-    if need_tables:
-        eph, rot, C = _body_tables(ephemeris, rotation, epoch_jd_tdb, t_grid)
-    else:
-        eph, rot, C = np.zeros((LAGRANGE_POINTS, 6)), np.zeros((1, 15)), None
-        t_grid = np.arange(LAGRANGE_POINTS) * dt
+    # Tables are built even with Earth and Sun off: their directions are part of every result.
+    eph, rot, C = _body_tables(ephemeris, rotation, epoch_jd_tdb, t_grid)
     pf = np.array([kernel.mu, kernel.radius_km, omega, MU_EARTH_KM3_S2, MU_SUN_KM3_S2, t_grid[0], dt])
     pi = np.array([degree, order, int(earth), int(sun), int(rotation == "true")], dtype=np.int64)
     model = (pf, pi, kernel.grav, eph, np.ascontiguousarray(rot), np.zeros(1))
