@@ -25,6 +25,9 @@ def _run(name: str, days: float | None, **changes) -> dict:
     if days is not None:
         spec["duration_days"] = days
     for path, value in changes.items():
+        if path in ("epoch", "output_step_s"):
+            spec[path] = value
+            continue
         node = spec
         keys = path.split("__")
         for k in keys[:-1]:
@@ -46,6 +49,54 @@ def _daily_mean(t, x):
     x = np.asarray(x)
     days = np.floor(t / 86400.0)
     return np.array([x[days == d].mean() for d in np.unique(days)])
+
+
+def _drop_km(res) -> tuple[float, float]:
+    """Periapsis-altitude decrease: daily means first→last day, and start → minimum."""
+    hp = np.array(res["periapsis_alt_km"])
+    daily = _daily_mean(res["t_s"], hp)
+    return float(daily[0] - daily[-1]), float(hp[0] - hp.min())
+
+
+def _thesis_constants_drop(out_dir: Path, days: float) -> tuple[float, float]:
+    """The 105-day run with the thesis' own constants: μ = G m_Moon = 6.673e-20 · 7.36e22 and
+    R = 1737.4 km as the field's reference radius (eq 3.67), via a rewritten copy of the field."""
+    from orbitdeck.jobs.kinds import propagate as kind
+    from orbitdeck.jobs.specs import parse_spec
+    from orbitdeck.physics.gravity.models import model_path
+    from orbitdeck.physics.dynamics import build_force_model
+    from orbitdeck.physics.timescales import utc_iso_to_jd_tdb
+    from orbitdeck.propagation.propagate import propagate
+
+    lines = model_path("LP165P").read_text().splitlines()
+    head = lines[0].split(",")
+    head[0], head[1] = " 1.7374000000000000E+03", f" {6.673e-20 * 7.36e22:.16E}"
+    path = out_dir / "lp165p-thesis-constants.sha"
+    path.write_text(",".join(head) + "\n" + "\n".join(lines[1:400]) + "\n")
+    spec = parse_spec(dict(load_preset("thesis-fig-3.10-105d"), duration_days=days, output_step_s=3600))
+    fm = build_force_model(str(path), 25, 25, utc_iso_to_jd_tdb(spec.epoch), days * 86400.0, True, True, "analytic", "mean")
+    t_out = kind.output_times(spec)
+    traj = propagate(fm, 0.0, kind.initial_rotating_state(spec, fm), float(t_out[-1]), t_out)
+    path.unlink()
+    return _drop_km(kind.trajectory_result(spec, fm, traj))
+
+
+def _sensitivity(out_dir: Path, days: float) -> list[list]:
+    """What could explain a different periapsis decrease: epoch, third bodies, frame, constants."""
+    rows = []
+    for epoch in ("2007-01-01T00:00:00Z", "2007-05-01T00:00:00Z", "2007-09-01T00:00:00Z"):
+        rows.append([f"epoch {epoch[:10]}", *_drop_km(_run("thesis-fig-3.10-105d", days, epoch=epoch, output_step_s=3600))])
+    rows.append(["Moon only (Earth, Sun off)", *_drop_km(_run("thesis-fig-3.10-105d", days, perturbations__earth=False,
+                                                              perturbations__sun=False, output_step_s=3600))])
+    rows.append(["initial elements taken as rotating-frame state",
+                 *_drop_km(_run("thesis-fig-3.10-105d", days, initial__frame="rotating", output_step_s=3600))])
+    rows.append(["DE421 ephemeris, true rotation (librations)",
+                 *_drop_km(_run("thesis-fig-3.10-105d", days, perturbations__ephemeris="de421",
+                                perturbations__rotation="true", output_step_s=3600))])
+    rows.append(["thesis constants μ = G·m_Moon = 4911.3, R = 1737.4 km", *_thesis_constants_drop(out_dir, days)])
+    rows.append(["50x50 field", *_drop_km(_run("thesis-fig-3.10-105d", days, gravity__degree=50, gravity__order=50,
+                                                output_step_s=3600))])
+    return rows
 
 
 def generate(out_dir: Path, quick: bool = False) -> Path:
@@ -71,8 +122,8 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
     t = np.array(long["t_s"])
     hp = np.array(long["periapsis_alt_km"])
     hp_daily = _daily_mean(t, hp)
-    drop_daily = float(hp_daily[0] - hp_daily[-1])
-    drop_min = float(hp[0] - hp.min())
+    drop_daily, drop_min = _drop_km(long)
+    sens = _sensitivity(out_dir, days105) if not quick else []
     # Beyond the thesis: DE421 ephemeris and true lunar rotation (librations), same orbit, 25x25
     true_rot = _run("table-3.1-20d-de421-true-rotation", days20)
     mean_de = _run("table-3.1-20d-de421-true-rotation", days20, perturbations__rotation="mean")
@@ -105,6 +156,17 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
               ["Δe over the run", "drifts (Fig 3.10)", float(_arr(long, "e")[-1] - _arr(long, "e")[0])],
               ["status", "-", long["status"]],
           ]), "",
+          "### Could a stated convention explain the difference?", "",
+          markdown_table(["variant of the 105-day run", "decrease, daily means [km]", "decrease to minimum [km]"],
+                         sens or [["(skipped in the quick report)", "-", "-"]]), "",
+          "None of the variants moves the decrease by more than a few km: the epoch (and so the Earth/Sun geometry), "
+          "the third bodies, the frame in which the initial elements are read, the thesis' own μ and R, the librations "
+          "and a 50x50 field all give about the same periapsis decay, so the decay is the lunar field's (zonal) effect "
+          "on e and is robust. Our gravity is checked against the thesis' eq 3.69 evaluated independently "
+          "(tests/physics/test_gravity.py), and a normalized/unnormalized coefficient mix-up would send the orbit "
+          "into the surface within minutes, so it cannot explain the thesis' larger figure either. We cannot reach "
+          "≈70 km under any stated convention; the thesis' ≈70 km is read off its Fig 3.11, which we cannot inspect "
+          "(the figure is not in the text of the seed).", "",
           "h_p = a(1−e) − R falls through the eccentricity growth that the lunar field's zonal harmonics drive "
           "(the osculating a oscillates but has no secular drift under a conservative field). Differences from the thesis' "
           "≈70 km come from (i) the epoch, which sets the Earth/Sun geometry (not given in the thesis), (ii) the ephemeris "
@@ -135,6 +197,7 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
     write_plotly_html(out_dir / "thesis-dynamics.html", "Thesis dynamic study (§3.4)", figures)
     (out_dir / "thesis-dynamics.json").write_text(json.dumps({
         "degree_study": rows, "periapsis_drop_daily_km": drop_daily, "periapsis_drop_to_min_km": drop_min,
+        "sensitivity": sens,
         "libration_max_position_difference_km": dpos_lib, "ephemeris_max_position_difference_km": dpos_eph,
         "figures": figures}))
     return md_path

@@ -119,9 +119,17 @@ def _harmonic_sums(r, grav, ne, me, mu, R, sets, out):
         out[j] *= s
 
 
+@nb.njit(cache=True, nogil=True, inline="always")
+def _column_step(grav, k, n, m, zr, rr, v1, w1, v2, w2):
+    if n == m:
+        return v1, w1
+    return _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2)
+
+
 @nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True)
 def _acceleration_sums(r, grav, ne, me, mu, R, out3):
-    """The three acceleration expansions, unrolled (the propagator's hot path)."""
+    """The three acceleration expansions (the propagator's hot path). Two orders m, m+1 are
+    walked together so that their independent degree recursions overlap in the pipeline."""
     size = grav.shape[0] // 3
     x, y, z = r[0], r[1], r[2]
     r2 = x * x + y * y + z * z
@@ -129,24 +137,42 @@ def _acceleration_sums(r, grav, ne, me, mu, R, out3):
     zr = z * rho
     rr = R * rho
     ax = ay = az = 0.0
-    vmm = R / sqrt(r2)
-    wmm = 0.0
-    for m in range(me + 1):
-        if m > 0:
-            vmm, wmm = _sectoral_step(grav, size, m, rho, x, y, vmm, wmm)
-        v1, w1, v2, w2 = vmm, wmm, 0.0, 0.0
-        k0 = int(grav[2 * size + m, COL_OFFSET])
-        for n in range(m, ne + 1):
-            k = k0 + n - m
-            if n == m:
-                v, w = vmm, wmm
-            else:
-                v, w = _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2)
-                v2, w2, v1, w1 = v1, w1, v, w
-            g = grav[k]
-            ax += g[COL_ACC] * v + g[COL_ACC + 1] * w
-            ay += g[COL_ACC + 2] * v + g[COL_ACC + 3] * w
-            az += g[COL_ACC + 4] * v + g[COL_ACC + 5] * w
+    va_mm = R / sqrt(r2)
+    wa_mm = 0.0
+    m = 0
+    while m <= me:
+        two = m + 1 <= me
+        vb_mm, wb_mm = _sectoral_step(grav, size, m + 1, rho, x, y, va_mm, wa_mm) if two else (0.0, 0.0)
+        ka0 = int(grav[2 * size + m, COL_OFFSET])
+        kb0 = int(grav[2 * size + m + 1, COL_OFFSET]) if two else 0
+        g = grav[ka0]
+        ax += g[COL_ACC] * va_mm + g[COL_ACC + 1] * wa_mm
+        ay += g[COL_ACC + 2] * va_mm + g[COL_ACC + 3] * wa_mm
+        az += g[COL_ACC + 4] * va_mm + g[COL_ACC + 5] * wa_mm
+        av1, aw1, av2, aw2 = va_mm, wa_mm, 0.0, 0.0
+        bv1, bw1, bv2, bw2 = vb_mm, wb_mm, 0.0, 0.0
+        for n in range(m + 1, ne + 1):
+            ka = ka0 + n - m
+            va, wa = _next_degree(grav, ka, n, m, zr, rr, av1, aw1, av2, aw2)
+            av2, aw2, av1, aw1 = av1, aw1, va, wa
+            g = grav[ka]
+            ax += g[COL_ACC] * va + g[COL_ACC + 1] * wa
+            ay += g[COL_ACC + 2] * va + g[COL_ACC + 3] * wa
+            az += g[COL_ACC + 4] * va + g[COL_ACC + 5] * wa
+            if two:
+                kb = kb0 + n - m - 1
+                if n == m + 1:
+                    vb, wb = vb_mm, wb_mm
+                else:
+                    vb, wb = _next_degree(grav, kb, n, m + 1, zr, rr, bv1, bw1, bv2, bw2)
+                    bv2, bw2, bv1, bw1 = bv1, bw1, vb, wb
+                g = grav[kb]
+                ax += g[COL_ACC] * vb + g[COL_ACC + 1] * wb
+                ay += g[COL_ACC + 2] * vb + g[COL_ACC + 3] * wb
+                az += g[COL_ACC + 4] * vb + g[COL_ACC + 5] * wb
+        if m + 2 <= me:
+            va_mm, wa_mm = _sectoral_step(grav, size, m + 2, rho, x, y, vb_mm, wb_mm)
+        m += 2
     s = mu / R
     out3[0] = ax * s
     out3[1] = ay * s
