@@ -159,10 +159,11 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
           "### Could a stated convention explain the difference?", "",
           markdown_table(["variant of the 105-day run", "decrease, daily means [km]", "decrease to minimum [km]"],
                          sens or [["(skipped in the quick report)", "-", "-"]]), "",
-          "None of the variants moves the decrease by more than a few km: the epoch (and so the Earth/Sun geometry), "
-          "the third bodies, the frame in which the initial elements are read, the thesis' own μ and R, the librations "
-          "and a 50x50 field all give about the same periapsis decay, so the decay is the lunar field's (zonal) effect "
-          "on e and is robust. Our gravity is checked against the thesis' eq 3.69 evaluated independently "
+          (f"Over the convention variants (epoch, third bodies, initial frame, thesis constants, librations) the "
+           f"decrease stays within {min(r[1] for r in sens[:-1]):.1f}-{max(r[1] for r in sens[:-1]):.1f} km (daily means), "
+           f"so it is the lunar field's effect on e and does not hinge on a convention; only the field's degree moves "
+           f"it (50x50: {sens[-1][1]:.1f} km). " if sens else "") +
+          "Our gravity is checked against the thesis' eq 3.69 evaluated independently "
           "(tests/physics/test_gravity.py), and a normalized/unnormalized coefficient mix-up would send the orbit "
           "into the surface within minutes, so it cannot explain the thesis' larger figure either. We cannot reach "
           "≈70 km under any stated convention; the thesis' ≈70 km is read off its Fig 3.11, which we cannot inspect "
