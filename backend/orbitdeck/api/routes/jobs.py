@@ -22,7 +22,7 @@ router = APIRouter(prefix="/api/jobs", tags=["jobs"])
 
 MAX_BODY_BYTES = 1_000_000
 MAX_POINTS_LIMIT = 10_000_000
-MAX_IDS = 500
+MAX_IDS = 180
 SSE_POLL_S = 0.25
 SSE_HEARTBEAT_S = 10.0
 
@@ -81,7 +81,7 @@ async def submit_job(
 )
 def list_jobs(
     request: Request,
-    ids: str | None = Query(None, max_length=40_000, description="comma-separated job ids"),
+    ids: str | None = Query(None, max_length=6000, description="comma-separated job ids (at most 180)"),
     limit: int = Query(1000, ge=1, le=100_000, description="admin listing: most recent N"),
     x_admin_token: str | None = Header(None),
     service: JobService = Depends(get_service),
