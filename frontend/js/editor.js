@@ -170,8 +170,9 @@ function showResultHead(id, status) {
   const badge = $("result-status");
   badge.textContent = status.status;
   badge.className = `badge ${status.status}`;
-  $("result-id").textContent = `job ${id}`;
-  $("share-url").hidden = true; $("copy-share").hidden = true;
+  $("result-id").textContent = `job ${id.slice(0, 12)}`;
+  $("result-id").title = id;
+  $("share-row").hidden = true;
   $("share-button").disabled = status.status !== "succeeded";
   updateExportLink();
 }
@@ -216,7 +217,7 @@ async function share() {
     const s = await api.share(state.shown);
     const full = new URL(s.url, location.origin).href;
     const input = $("share-url");
-    input.value = full; input.hidden = false; $("copy-share").hidden = false;
+    input.value = full; $("share-row").hidden = false; $("open-share").href = s.url;
     input.focus(); input.select();
     setMessage(`Share link created: ${full}`);
   } catch (err) { setMessage(`Could not create a share link: ${err.message}`, true); }

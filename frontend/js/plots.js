@@ -299,9 +299,9 @@ export function summaryRows(r, status) {
   rows.push(["span", span >= 86400 ? `${fmt(span / 86400, 5)} days` : `${fmt(span, 5)} s`]);
   rows.push(["samples", `${t.length} (plotted)`]);
   const last = (a) => (a && a.length ? a[a.length - 1] : null);
-  if (r.periapsis_alt_km) rows.push(["final periapsis altitude", `${fmt(last(r.periapsis_alt_km), 5)} km`]);
-  if (r.node_error_deg) rows.push(["final node error", `${fmt(last(r.node_error_deg), 4)} deg`]);
-  if (r.inclination_error_deg) rows.push(["final inclination error", `${fmt(last(r.inclination_error_deg), 4)} deg`]);
+  if (r.periapsis_alt_km) rows.push(["end periapsis alt.", `${fmt(last(r.periapsis_alt_km), 5)} km`]);
+  if (r.node_error_deg) rows.push(["end node error", `${fmt(last(r.node_error_deg), 4)} deg`]);
+  if (r.inclination_error_deg) rows.push(["end incl. error", `${fmt(last(r.inclination_error_deg), 4)} deg`]);
   if (typeof r.dv_ms === "number") rows.push(["Δv", `${fmt(r.dv_ms, 5)} m/s`]);
   if (r.dv_ms && typeof r.dv_ms === "object" && "total" in r.dv_ms) rows.push(["Δv total", `${fmt(r.dv_ms.total, 5)} m/s`]);
   if (typeof r.propellant_kg === "number") rows.push(["propellant", `${fmt(r.propellant_kg, 5)} kg`]);

@@ -1,0 +1,152 @@
+"""The 3-D scene recordings (orbitdeck.api.scenes) decoded back and checked against their inputs."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from orbitdeck.api import scenes
+from orbitdeck.physics.constants import MOON_RADIUS_KM
+from tests.dashboard.viser_file import created, decode, updates
+
+
+def lunar_result(n: int = 4001, thrust: bool = True) -> dict:
+    """A circular polar orbit sampled n times, with thrust on in alternate quarters (shape only, not physics)."""
+    t = np.linspace(0.0, 2 * 86400.0, n)
+    a = MOON_RADIUS_KM + 100.0
+    w = math.sqrt(4902.8 / a**3)
+    th = w * t
+    r = np.stack([a * np.cos(th), np.zeros_like(th), a * np.sin(th)], axis=1)
+    v = np.stack([-a * w * np.sin(th), np.zeros_like(th), a * w * np.cos(th)], axis=1)
+    out = {
+        "status": "succeeded", "t_s": t.tolist(), "r_rotating_km": r.tolist(), "v_rotating_kms": v.tolist(),
+        "r_inertial_km": r.tolist(), "v_inertial_kms": v.tolist(),
+        "earth_dir_rotating": np.tile([1.0, 0.0, 0.0], (n, 1)).tolist(),
+        "sun_dir_rotating": np.stack([np.cos(t / 1e6), np.sin(t / 1e6), 0 * t], axis=1).tolist(),
+    }
+    if thrust:
+        on = (np.floor(t / 21600.0) % 2 == 0).astype(float)
+        u_rtn = np.stack([0 * t, 2e-8 * on, 1e-8 * on], axis=1)  # transverse + normal, km/s^2
+        rhat = r / np.linalg.norm(r, axis=1, keepdims=True)
+        nhat = np.cross(r, v) / np.linalg.norm(np.cross(r, v), axis=1, keepdims=True)
+        that = np.cross(nhat, rhat)
+        u_rot = u_rtn[:, 1:2] * that + u_rtn[:, 2:3] * nhat
+        out.update(u_rtn_kms2=u_rtn.tolist(), u_rotating_kms2=u_rot.tolist(),
+                   thrust_N=(np.linalg.norm(u_rtn, axis=1) * 1e3 * 500.0).tolist())
+    return out
+
+
+@pytest.fixture(scope="module")
+def lunar():
+    result = lunar_result()
+    return result, decode(scenes.scene_recording(result))
+
+
+def test_moon_sphere_has_the_lunar_radius_and_a_grid(lunar):
+    _, payload = lunar
+    moon = created(payload, "/moon/body")
+    assert moon["type"] == "IcosphereMessage"
+    assert moon["props"]["radius"] == pytest.approx(MOON_RADIUS_KM / scenes.KM_PER_UNIT)
+    grid = created(payload, "/moon/grid")["props"]["points"].reshape(-1, 2, 3)
+    radii = np.linalg.norm(grid, axis=2)
+    assert np.allclose(radii, 1.002 * MOON_RADIUS_KM / 1000.0, rtol=1e-5)  # all on (just above) the surface
+    lat = np.degrees(np.arcsin(grid[..., 2] / radii))
+    assert {round(x) for x in lat[np.abs(lat) < 89].ravel()} >= {-60, -30, 0, 30, 60}
+    axes = created(payload, "/moon/selenographic_axes")["props"]["points"].reshape(-1, 2, 3)
+    assert np.allclose(axes[:, 1] / np.linalg.norm(axes[:, 1], axis=1, keepdims=True), np.eye(3), atol=1e-6)
+
+
+def test_trail_is_downsampled_and_follows_the_rotating_positions(lunar):
+    result, payload = lunar
+    seg = created(payload, "/rotating_frame/trail")["props"]["points"].reshape(-1, 2, 3)
+    assert len(seg) == scenes.MAX_TRAIL_POINTS - 1 < len(result["t_s"])
+    r = np.asarray(result["r_rotating_km"]) / 1000.0
+    assert np.allclose(seg[0, 0], r[0], atol=1e-5) and np.allclose(seg[-1, 1], r[-1], atol=1e-5)
+    assert np.allclose(seg[1:, 0], seg[:-1, 1])  # a connected polyline
+    assert np.allclose(np.linalg.norm(seg[:, 0], axis=1), np.linalg.norm(r[0]), rtol=1e-6)
+
+
+def test_trail_colour_runs_from_zero_to_the_peak_thrust(lunar):
+    result, payload = lunar
+    colors = created(payload, "/rotating_frame/trail")["props"]["colors"].reshape(-1, 2, 3)
+    first = colors[:, 0]
+    assert (first == scenes.colormap(np.array([0.0]), 0, 1)[0]).all(axis=1).any()  # thrust off: low end
+    assert (first == scenes.colormap(np.array([1.0]), 0, 1)[0]).all(axis=1).any()  # peak thrust: high end
+
+
+def test_thrust_arrows_point_along_the_control(lunar):
+    result, payload = lunar
+    arrows = created(payload, "/rotating_frame/thrust_vectors")["props"]["points"].reshape(-1, 2, 3)
+    assert 0 < len(arrows) <= scenes.MAX_ARROWS
+    d = arrows[:, 1] - arrows[:, 0]
+    r_all = np.asarray(result["r_rotating_km"]) / 1000.0
+    u_all = np.asarray(result["u_rotating_kms2"])
+    for start, direction in zip(arrows[:, 0], d):
+        k = int(np.argmin(np.linalg.norm(r_all - start, axis=1)))
+        u = u_all[k] / np.linalg.norm(u_all[k])
+        assert np.dot(direction / np.linalg.norm(direction), u) == pytest.approx(1.0, abs=1e-5)
+
+
+def test_inertial_trail_is_recorded_hidden(lunar):
+    _, payload = lunar
+    vis = [m["visible"] for _, m in updates(payload, "/inertial_frame", "SetSceneNodeVisibilityMessage")]
+    assert vis and vis[0] is False
+    created(payload, "/inertial_frame/trail")
+
+
+def test_playback_moves_the_spacecraft_and_the_sun(lunar):
+    result, payload = lunar
+    assert payload["durationSeconds"] == pytest.approx(scenes.ANIMATION_FRAMES * scenes.FRAME_SECONDS)
+    moves = updates(payload, "/spacecraft", "SetPositionMessage")
+    assert len(moves) >= scenes.ANIMATION_FRAMES
+    times = [t for t, _ in moves]
+    assert times == sorted(times) and times[-1] > times[0]
+    assert np.allclose(moves[-1][1]["position"], np.asarray(result["r_rotating_km"][-1]) / 1000.0, atol=1e-6)
+    sun = created(payload, "/sun_direction")["props"]["points"].reshape(-1, 2, 3)
+    assert np.allclose(sun[0, 1] / np.linalg.norm(sun[0, 1]), result["sun_dir_rotating"][0], atol=1e-6)
+    labels = [m["updates"]["text"] for _, m in updates(payload, "/spacecraft/time", "SceneNodeUpdateMessage") if "text" in m["updates"]]
+    assert labels[-1].startswith("t = 2.000 d")
+
+
+def test_unpowered_result_is_coloured_by_time():
+    payload = decode(scenes.scene_recording(lunar_result(n=500, thrust=False)))
+    seg = created(payload, "/rotating_frame/trail")["props"]["points"].reshape(-1, 2, 3)
+    assert len(seg) == 499
+    legend = created(payload, "/legend")["props"]["text"]
+    assert "time" in legend and "no thrust" in legend
+    with pytest.raises(KeyError):
+        created(payload, "/rotating_frame/thrust_vectors")
+
+
+def test_formation_scene_scales_the_relative_orbit():
+    t = np.linspace(0.0, 86164.0, 361)
+    w = 2 * math.pi / 86164.0
+    r = np.stack([50 * np.sin(w * t), 100 * np.cos(w * t), 100 * np.sin(w * t)], axis=1)
+    a = -(w**2) * r
+    result = {"status": "succeeded", "t_s": t.tolist(), "r_rel_m": r.tolist(), "a_cmd_ms2": a.tolist(),
+              "a_mag_ms2": np.linalg.norm(a, axis=1).tolist(), "sun_dir": np.tile([0.0, 1.0, 0.0], (361, 1)).tolist()}
+    payload = decode(scenes.scene_recording(result))
+    assert created(payload, "/target")["type"] == "BoxMessage"
+    seg = created(payload, "/chaser_trail")["props"]["points"].reshape(-1, 2, 3)
+    assert np.abs(seg).max() == pytest.approx(2.0, rel=1e-5)  # largest relative coordinate drawn at 2 units
+    scale = 2.0 / np.abs(r).max()
+    assert np.allclose(seg[0, 0], r[0] * scale, atol=1e-5)
+    assert "grid cell = 50 m" in created(payload, "/legend")["props"]["text"]
+    sun = created(payload, "/sun_direction")["props"]["points"].reshape(-1, 2, 3)
+    assert np.allclose(sun[0, 1] / np.linalg.norm(sun[0, 1]), [0.0, 1.0, 0.0])
+
+
+def test_results_without_positions_are_refused():
+    with pytest.raises(ValueError, match="neither"):
+        scenes.scene_recording({"status": "succeeded", "t_s": [0.0, 1.0]})
+    with pytest.raises(ValueError, match="fewer than two"):
+        scenes.scene_recording({"t_s": [0.0], "r_rotating_km": [[2000.0, 0.0, 0.0]]})
+
+
+@pytest.mark.parametrize("n,m", [(1, 3000), (2, 3000), (3000, 3000), (3001, 3000), (100000, 3000), (10, 3)])
+def test_downsample_indices_keep_the_ends(n, m):
+    idx = scenes.downsample_indices(n, m)
+    assert idx[0] == 0 and idx[-1] == n - 1
+    assert len(idx) == min(n, m) and np.all(np.diff(idx) > 0)
