@@ -66,13 +66,13 @@ def pack_field(field: GravityField) -> np.ndarray:
     return grav
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _sectoral_step(grav, size, m, rho, x, y, vmm, wmm):
     c = grav[2 * size + int(grav[2 * size + m, COL_OFFSET]), COL_C] * rho
     return c * (x * vmm - y * wmm), c * (x * wmm + y * vmm)
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2):
     """Column recursion V̄nm = a_nm (zR/r²) V̄n-1,m − b_nm (R/r)² V̄n-2,m (same for W̄)."""
     a = grav[k, COL_A] * zr
@@ -83,7 +83,7 @@ def _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2):
 
 
 @nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, types.int64[::1], types.float64[::1]),
-         cache=True, nogil=True)
+         cache=True, nogil=True, fastmath={"contract"})
 def _harmonic_sums(r, grav, ne, me, mu, R, sets, out):
     """out[j] = (μ/R) Σ_{n<=ne, m<=me} (C'_j V̄nm + S'_j W̄nm); set j's C' is at global column
     sets[j] = 8·block + column (S' in the next column)."""
@@ -119,14 +119,14 @@ def _harmonic_sums(r, grav, ne, me, mu, R, sets, out):
         out[j] *= s
 
 
-@nb.njit(cache=True, nogil=True, inline="always")
+@nb.njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _column_step(grav, k, n, m, zr, rr, v1, w1, v2, w2):
     if n == m:
         return v1, w1
     return _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2)
 
 
-@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True)
+@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True, fastmath={"contract"})
 def _acceleration_sums(r, grav, ne, me, mu, R, out3):
     """The three acceleration expansions (the propagator's hot path). Two orders m, m+1 are
     walked together so that their independent degree recursions overlap in the pipeline."""
@@ -179,21 +179,21 @@ def _acceleration_sums(r, grav, ne, me, mu, R, out3):
     out3[2] = az * s
 
 
-@nb.njit(f8(v3, grav_t, types.int64, types.int64, f8, f8), cache=True, nogil=True)
+@nb.njit(f8(v3, grav_t, types.int64, types.int64, f8, f8), cache=True, nogil=True, fastmath={"contract"})
 def gravity_potential(r, grav, nmax, mmax, mu, R):
     out = np.empty(1)
     _harmonic_sums(r, grav, nmax, mmax, mu, R, np.array([16 + COL_U]), out)
     return out[0]
 
 
-@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True)
+@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True, fastmath={"contract"})
 def gravity_acceleration(r, grav, nmax, mmax, mu, R, out3):
     """∇U (thesis eq 3.70) for a field truncated to nmax x mmax, km/s²."""
     _acceleration_sums(r, grav, nmax + 1, min(mmax + 1, nmax + 1), mu, R, out3)
 
 
 @nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3, types.float64[:, ::1]),
-         cache=True, nogil=True)
+         cache=True, nogil=True, fastmath={"contract"})
 def gravity_acceleration_gradient(r, grav, nmax, mmax, mu, R, a3, G33):
     """∇U and the gravity gradient ∂²U/∂r² (symmetric 3x3), for the controllers' costates."""
     _acceleration_sums(r, grav, nmax + 1, min(mmax + 1, nmax + 1), mu, R, a3)
