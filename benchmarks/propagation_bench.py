@@ -40,6 +40,18 @@ def timed(fm, y0, t_end, rtol, atol, repeats):
     return traj, statistics.median(walls)
 
 
+def cold_compile_seconds() -> float:
+    """Wall time of a first run with an empty numba cache (what `orbitdeck warmup` pays once)."""
+    import os
+    import subprocess
+    import tempfile
+
+    env = dict(os.environ, NUMBA_CACHE_DIR=tempfile.mkdtemp())
+    t = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "orbitdeck", "warmup"], env=env, check=True, capture_output=True)
+    return time.perf_counter() - t
+
+
 def main(quick: bool = False):
     jd = utc_iso_to_jd_tdb("2007-03-01T00:00:00Z")
     fm = build_force_model(str(model_path("LP165P")), 25, 25, jd, 20 * DAY, earth=False, sun=False)
@@ -48,15 +60,19 @@ def main(quick: bool = False):
     propagate(fm, 0.0, y0, 600.0, np.array([600.0]))  # first call: loads the cached compiled code
     first_call = time.perf_counter() - w
     print(f"import (incl. cached compiled kernels) {IMPORT_S:.2f} s; first short call {first_call:.2f} s")
-    ref, ref_wall = timed(fm, y0, 20 * DAY, 1e-14, 1e-14, 1)
-    print(f"reference: rtol 1e-14, {ref.steps} steps, {ref_wall:.2f} s")
+    ref, ref_wall = timed(fm, y0, 20 * DAY, 5e-15, 5e-15, 1)
+    ref2, _ = timed(fm, y0, 20 * DAY, 1e-14, 1e-14, 1)
+    print(f"reference: rtol 5e-15, {ref.steps} steps, {ref_wall:.2f} s; its own error (vs rtol 1e-14) "
+          f"< {1000 * np.linalg.norm(ref.y[-1, :3] - ref2.y[-1, :3]):.4f} m")
     print(f"{'rtol':>8} {'atol km':>8} {'steps':>7} {'rhs evals':>10} {'wall s':>8} {'final pos err m':>16}")
-    for rtol, atol in ((1e-9, 1e-6), (1e-10, 1e-7), (1e-11, 1e-8), (1e-12, 1e-9), (1e-13, 1e-10)):
+    for rtol in (1e-10, 1e-11, 3e-12, 1e-12, 5e-13, 2e-13, 1e-13, 3e-14):
+        atol = rtol * 1000.0
         traj, wall = timed(fm, y0, 20 * DAY, rtol, atol, 1 if quick else 5)
         err_m = 1000 * np.linalg.norm(traj.y[-1, :3] - ref.y[-1, :3])
         print(f"{rtol:>8.0e} {atol:>8.0e} {traj.steps:>7d} {traj.rhs_evaluations:>10d} {wall:>8.3f} {err_m:>16.4f}")
     if quick:
         return
+    print(f"numba compilation from an empty cache (once per machine): {cold_compile_seconds():.1f} s")
     fm105 = build_force_model(str(model_path("LP165P")), 25, 25, jd, 105 * DAY, earth=True, sun=True,
                               ephemeris="analytic")
     traj, wall = timed(fm105, table_3_1_state(fm105), 105 * DAY, 1e-12, 1e-9, 3)
