@@ -140,3 +140,12 @@ def test_csv_json_and_spec_exports(client, propagate_job):
     spec = json.loads(spec_text)
     assert parse_spec(spec).model_dump(mode="json") == result["spec"]  # re-runnable with `orbitdeck run`
     assert client.get(f"/api/jobs/{propagate_job}/export/pdf").status_code == 422
+
+
+def test_scene_recording_is_built_once_and_shared(client, propagate_job, server):
+    r = client.get(f"/api/jobs/{propagate_job}/scene.viser")
+    assert r.status_code == 200 and r.headers["content-type"] == "application/octet-stream" and len(r.content) > 100
+    cached = list((server.root / "results").glob(f"*/{propagate_job}/scene.viser"))
+    assert len(cached) == 1 and cached[0].read_bytes() == r.content
+    token = client.post(f"/api/jobs/{propagate_job}/share").json()["token"]
+    assert client.get(f"/api/share/{token}/scene.viser").content == r.content

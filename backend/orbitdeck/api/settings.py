@@ -9,7 +9,7 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
-from pydantic import Field
+from pydantic import AliasChoices, Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -18,7 +18,7 @@ class Settings(BaseSettings):
 
     database_url: str = Field(
         "sqlite:///var/orbitdeck.sqlite3",
-        validation_alias="DATABASE_URL",
+        validation_alias=AliasChoices("DATABASE_URL", "ORBITDECK_DATABASE_URL"),
         description="SQLAlchemy URL; SQLite by default, PostgreSQL works too",
     )
     results_dir: Path = Field(Path("var/results"), description="where result files are written")
