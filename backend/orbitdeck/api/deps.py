@@ -20,8 +20,9 @@ def get_settings_dep(request: Request) -> Settings:
 
 def is_admin(request: Request, x_admin_token: str | None) -> bool:
     configured = request.app.state.settings.admin_token
-    return bool(configured) and x_admin_token is not None and secrets.compare_digest(
-        x_admin_token.encode(), configured.encode()
+    secret = configured.get_secret_value() if configured is not None else ""
+    return bool(secret) and x_admin_token is not None and secrets.compare_digest(
+        x_admin_token.encode(), secret.encode()
     )
 
 

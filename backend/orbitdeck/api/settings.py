@@ -9,7 +9,7 @@ from __future__ import annotations
 from functools import lru_cache
 from pathlib import Path
 
-from pydantic import AliasChoices, Field
+from pydantic import AliasChoices, Field, SecretStr
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -25,7 +25,7 @@ class Settings(BaseSettings):
     dask_scheduler: str | None = Field(
         None, description="address of a dask.distributed scheduler; unset = local worker processes"
     )
-    admin_token: str | None = Field(None, description="enables listing all jobs with the X-Admin-Token header")
+    admin_token: SecretStr | None = Field(None, description="enables listing all jobs with the X-Admin-Token header")
     workers: int = Field(2, ge=0, le=256, description="local worker processes")
     job_time_limit_s: float = Field(3600.0, gt=0.0, description="a job running longer is stopped and failed [s]")
     queue_limit: int = Field(1000, ge=1, description="most jobs queued or running at once")
