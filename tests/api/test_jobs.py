@@ -269,5 +269,6 @@ def test_unknown_ids_are_404_and_listing_needs_admin(client, server):
     assert client.post("/api/jobs/deadbeef/cancel").status_code == 404
     assert client.get("/api/jobs").status_code == 403
     assert client.get("/api/jobs", headers={"X-Admin-Token": "wrong"}).status_code == 403
+    mine = submit(client, {"kind": "selftest", "steps": 1, "step_s": 0.0, "value": 4.2}, cache=False)
     admin = client.get("/api/jobs", headers={"X-Admin-Token": server.env["ORBITDECK_ADMIN_TOKEN"]})
-    assert admin.status_code == 200 and len(admin.json()) >= 1
+    assert admin.status_code == 200 and mine in {j["id"] for j in admin.json()}
