@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import ctypes
 import importlib
+import json
 import logging
 import multiprocessing
 import os
@@ -33,7 +34,6 @@ import time
 import traceback
 import uuid
 from concurrent.futures import ThreadPoolExecutor
-from pathlib import Path
 from typing import Any, Iterable
 
 from orbitdeck.jobs.results import ResultFiles
@@ -454,8 +454,6 @@ class DaskExecutor:
         row = self.store.row(job_id)
         if row is None or row.status != "queued":
             return
-        import json
-
         fut = self.client.submit(
             dask_run_job,
             job_id,

@@ -7,6 +7,7 @@ translates HTTP to these calls and these exceptions to status codes.
 
 from __future__ import annotations
 
+import json
 import time
 from pathlib import Path
 from typing import Any
@@ -176,8 +177,6 @@ class JobService:
         data = self.store.get_sweep(sweep_id)
         if data is None:
             raise JobNotFound(sweep_id)
-        import json
-
         children = []
         for row in data["jobs"]:
             children.append(
