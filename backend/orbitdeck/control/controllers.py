@@ -1,0 +1,362 @@
+"""Controller A, Controller B and the arc-by-arc simulation that switches between them.
+
+Controller A (thesis §4.4): running cost L of eq 4.30 (weights chosen by the mode), terminal
+condition λ(tf) = 0 (4.54). Residual: λ(tf), expressed as the control it would command,
+u = −λ_v/(2 w3 s²), and λ_r·τ/(2 w3 s²) with τ = 1/n the orbit's time scale; tolerance
+residual_rel · max|u| + residual_abs.
+
+Controller B (thesis §4.5): w1 = w2 = 0, so ∂L/∂x = 0 and λ̇ = −(∂f/∂x)ᵀλ (eq 4.62 as printed
+drops the minus sign of 4.32; we keep it), with terminal conditions on the state:
+
+- ``full-state`` (the thesis): x(tf) = x_target, six conditions (4.63). x_target is the
+  uncontrolled state at tf (the first shooting iteration, λ(t0) = 0, is exactly that) with its
+  inclination and node replaced by the polar Sun-synchronous values: the orbit keeps its own
+  a, e, ω and phase, only its plane is moved.
+- ``plane``: only the orbit normal ĥ(tf) (inertial velocity) is prescribed, ψ = [ĥ·n̂_ref,
+  ĥ·(ĥ_ref × n̂_ref)] = 0; the other four state directions are free, so λ(tf) = (∂ψ/∂x)ᵀν
+  (eq 4.11) with two multipliers ν among the unknowns.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from math import cos, sin, sqrt
+from typing import Callable
+
+import numpy as np
+
+from orbitdeck.control import cost as C
+from orbitdeck.control.scheduler import Scheduler, ScheduleSettings, orbit_angles
+from orbitdeck.control.shooting import ArcSolution, solve_arc
+from orbitdeck.physics.elements import cartesian_to_elements, elements_to_cartesian
+
+FD_U_KMS2 = 1e-9   # transition-matrix method: perturbation of λ_v expressed as a control [km/s²]
+
+
+def _lam_scale(cp: np.ndarray) -> float:
+    """λ_v that commands 1 km/s² of control: 2 w3 s² (eq 4.58 in km/s²)."""
+    return 2.0 * cp[C.CP_W3] * cp[C.CP_USCALE] ** 2
+
+
+def _stm_columns(y_final: np.ndarray) -> np.ndarray:
+    """Φ (12×6): ∂[x, λ](tf)/∂λ(t0) from the 85-D final state."""
+    return y_final[13:].reshape(6, 12).T
+
+
+class _CostateTolerance:
+    """Scaled λ(tf) residual shared by Controller A and the transversality rows of B-plane."""
+
+    def __init__(self, cp: np.ndarray, tau_s: float, rel: float, abs_kms2: float):
+        self.cp, self.tau, self.rel, self.abs = cp, tau_s, rel, abs_kms2
+        self.lam_unit = _lam_scale(cp)
+        self.tol = self.lam_unit * abs_kms2
+
+    def update(self, run, lam0: np.ndarray) -> None:
+        lv = [np.abs(lam0[3:6]).max(), np.abs(run.y_final[9:12]).max()]
+        if len(run.y_out):
+            lv.append(np.linalg.norm(run.y_out[:, 9:12], axis=1).max())
+        u_max = max(lv) / self.lam_unit
+        cap = self.cp[C.CP_UMAX]
+        if cap > 0:
+            u_max = min(u_max, cap)
+        self.tol = self.lam_unit * (self.rel * u_max + self.abs)
+
+    def row_scale(self) -> np.ndarray:
+        return np.array([self.tau] * 3 + [1.0] * 3) / self.tol
+
+    def fd_steps(self, z_lam: np.ndarray) -> np.ndarray:
+        dlv = self.lam_unit * FD_U_KMS2 + 1e-6 * np.abs(z_lam[3:6]).max()
+        return np.array([dlv / self.tau] * 3 + [dlv] * 3)
+
+
+class ControllerA:
+    """λ(tf) = 0 (eq 4.54); unknowns λ(t0)."""
+
+    name = "A"
+
+    def __init__(self, cp, tau_s, rel, abs_kms2, guess=None):
+        self.cp = cp
+        self.tol = _CostateTolerance(cp, tau_s, rel, abs_kms2)
+        self._guess = np.zeros(6) if guess is None else np.asarray(guess, dtype=float)
+
+    def guess(self):
+        return self._guess.copy()
+
+    def lam0(self, z):
+        return z
+
+    def residual(self, run, z, frozen=False):
+        if not frozen:
+            self.tol.update(run, z)
+        return run.y_final[6:12] * self.tol.row_scale()
+
+    def jacobian(self, run, z):
+        return _stm_columns(run.y_final)[6:12] * self.tol.row_scale()[:, None]
+
+    def fd_steps(self, z):
+        return self.tol.fd_steps(z)
+
+
+def sun_synchronous_plane(t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Target orbit normal ĥ_ref and node direction n̂_ref at t, rotating axes."""
+    beta = C.reference_node_rotating(t, cp)
+    ci = cp[C.CP_COSI_REF]
+    si = sqrt(max(0.0, 1.0 - ci * ci))
+    h_ref = np.array([si * sin(beta), -si * cos(beta), ci])
+    n_ref = np.array([cos(beta), sin(beta), 0.0])
+    return h_ref, n_ref
+
+
+def full_state_target(t: float, x_nat: np.ndarray, cp: np.ndarray, mu: float) -> np.ndarray:
+    """x_nat with its (inertial-velocity) inclination and node replaced by the reference ones."""
+    wm = cp[C.CP_WM]
+    r = x_nat[:3]
+    v_in = np.array([x_nat[3] - wm * r[1], x_nat[4] + wm * r[0], x_nat[5]])
+    a, e, _i, _raan, argp, nu = (float(q) for q in cartesian_to_elements(r, v_in, mu))
+    ci = cp[C.CP_COSI_REF]
+    i_ref = float(np.arccos(np.clip(ci, -1, 1)))
+    beta = C.reference_node_rotating(t, cp)
+    rt, vt = elements_to_cartesian(a, e, i_ref, beta, argp, nu, mu)
+    rt, vt = np.ravel(rt), np.ravel(vt)
+    return np.concatenate([rt, [vt[0] + wm * rt[1], vt[1] - wm * rt[0], vt[2]]])
+
+
+def plane_constraint(x: np.ndarray, t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """ψ(x) (2) and ∂ψ/∂x (2×6) of the plane-only terminal condition (inertial h)."""
+    wm = cp[C.CP_WM]
+    r = x[:3]
+    w = np.array([x[3] - wm * r[1], x[4] + wm * r[0], x[5]])
+    h = np.cross(r, w)
+    hn = np.linalg.norm(h)
+    hh = h / hn
+    h_ref, n_ref = sun_synchronous_plane(t, cp)
+    cs = (n_ref, np.cross(h_ref, n_ref))
+    psi = np.array([c @ hh for c in cs])
+    jac = np.empty((2, 6))
+    for k, c in enumerate(cs):
+        gh = (c - (c @ hh) * hh) / hn
+        gv = np.cross(gh, r)
+        gr = np.cross(w, gh)
+        gr[0] += wm * gv[1]
+        gr[1] -= wm * gv[0]
+        jac[k, :3], jac[k, 3:] = gr, gv
+    return psi, jac
+
+
+class ControllerBFull:
+    """x(tf) = x_target (eq 4.63); unknowns λ(t0), first guess 0 (the uncontrolled arc)."""
+
+    name = "B"
+
+    def __init__(self, cp, mu, pos_tol_km, vel_tol_kms, t1):
+        self.cp, self.mu, self.t1 = cp, mu, t1
+        self.scale = np.array([1 / pos_tol_km] * 3 + [1 / vel_tol_kms] * 3)
+        self.target: np.ndarray | None = None
+        self.lam_unit = _lam_scale(cp)
+
+    def guess(self):
+        return np.zeros(6)
+
+    def lam0(self, z):
+        return z
+
+    def residual(self, run, z, frozen=False):
+        if self.target is None:
+            self.target = full_state_target(self.t1, run.y_final[:6], self.cp, self.mu)
+        return (run.y_final[:6] - self.target) * self.scale
+
+    def jacobian(self, run, z):
+        return _stm_columns(run.y_final)[0:6] * self.scale[:, None]
+
+    def fd_steps(self, z):
+        dlv = self.lam_unit * FD_U_KMS2 + 1e-6 * np.abs(z[3:6]).max()
+        return np.array([dlv / 1000.0] * 3 + [dlv] * 3)
+
+
+class ControllerBPlane:
+    """ψ(x(tf)) = 0 and λ(tf) = (∂ψ/∂x)ᵀν; unknowns [λ(t0), ν].
+
+    ``rows`` picks the conditions: (0, 1) the whole plane; (0,) the node only
+    (ψ0 = sin i sin(Ω − β)); (1,) the inclination only (ψ1 = cos i − cos i_ref for a polar target).
+    """
+
+    name = "B"
+
+    def __init__(self, cp, tau_s, rel, abs_kms2, plane_tol_rad, t1, guess=None, rows=(0, 1)):
+        self.cp, self.t1 = cp, t1
+        self.rows = list(rows)
+        self.k = len(self.rows)
+        self.tol = _CostateTolerance(cp, tau_s, rel, abs_kms2)
+        self.psi_scale = 1.0 / plane_tol_rad
+        self._guess = np.zeros(6 + self.k) if guess is None else np.asarray(guess, dtype=float)
+
+    def _psi(self, x):
+        psi, jac = plane_constraint(x, self.t1, self.cp)
+        return psi[self.rows], jac[self.rows]
+
+    def guess(self):
+        return self._guess.copy()
+
+    def guess_from_full_state(self, full: ArcSolution) -> None:
+        """Continuation: the full-state solution's λ(t0), with ν fitting its λ(tf) = Ψ_xᵀν."""
+        yf = full.run.y_final
+        _, jac = self._psi(yf[:6])
+        nu = np.linalg.lstsq(jac.T, yf[6:12], rcond=None)[0]
+        self._guess = np.concatenate([full.z[:6], nu])
+
+    def lam0(self, z):
+        return z[:6]
+
+    def residual(self, run, z, frozen=False):
+        if not frozen:
+            self.tol.update(run, z[:6])
+        psi, jac = self._psi(run.y_final[:6])
+        trans = run.y_final[6:12] - jac.T @ z[6:]
+        return np.concatenate([psi * self.psi_scale, trans * self.tol.row_scale()])
+
+    def jacobian(self, run, z):
+        phi = _stm_columns(run.y_final)
+        xf = run.y_final[:6].copy()
+        _, jac = self._psi(xf)
+        nu = z[6:]
+        k = self.k
+        M = np.empty((6, 6))  # ∂(Ψ_xᵀν)/∂x by central differences
+        for q in range(6):
+            h = 1e-3 if q < 3 else 1e-6
+            xp, xm = xf.copy(), xf.copy()
+            xp[q] += h
+            xm[q] -= h
+            M[:, q] = (self._psi(xp)[1].T @ nu - self._psi(xm)[1].T @ nu) / (2 * h)
+        J = np.zeros((6 + k, 6 + k))
+        J[0:k, 0:6] = jac @ phi[0:6] * self.psi_scale
+        rs = self.tol.row_scale()[:, None]
+        J[k:, 0:6] = (phi[6:12] - M @ phi[0:6]) * rs
+        J[k:, 6:] = -jac.T * rs
+        return J
+
+    def fd_steps(self, z):
+        s = self.tol.fd_steps(z[:6])
+        return np.concatenate([s, [s[3] * 1.6] * self.k])
+
+
+@dataclass
+class ControlSettings:
+    """Everything the simulation needs, in internal units (km, s, rad)."""
+
+    schedule: ScheduleSettings
+    cp: np.ndarray                 # base parameter vector (weights w1, w2 are set per segment)
+    solver: str = "stm"
+    max_iterations: int = 12
+    residual_rel: float = 1e-6
+    residual_abs_kms2: float = 1e-12
+    terminal_target: str = "full-state"
+    position_tol_km: float = 1e-5
+    velocity_tol_kms: float = 1e-8
+    plane_tol_rad: float = 1e-9
+    rtol: float = 1e-12
+    atol_km: float = 1e-9
+
+
+@dataclass
+class Arc:
+    t0_s: float
+    t1_s: float
+    mode: str
+    reason: str
+    solution: ArcSolution
+    lam0: np.ndarray
+    dv_kms: float
+    latitude_start_deg: float
+    latitude_end_deg: float
+    target_dv_note: str = ""
+
+
+@dataclass
+class Simulation:
+    t: np.ndarray
+    y: np.ndarray                  # (N, 13): state, costates, cumulative Δv [km/s]
+    arcs: list[Arc] = field(default_factory=list)
+    status: str = "succeeded"
+    t_final: float = 0.0
+    x_final: np.ndarray | None = None
+    wall_s: float = 0.0
+
+
+def atol_vector(settings: ControlSettings, cp: np.ndarray) -> np.ndarray:
+    """Absolute tolerances of [r, v, λ_r, λ_v, Δv]: the costates' as the control they command."""
+    lam_unit = _lam_scale(cp)
+    atol = np.empty(13)
+    atol[0:3] = settings.atol_km
+    atol[3:6] = settings.atol_km * 1e-3
+    atol[9:12] = lam_unit * 1e-14          # 1e-14 km/s² of control
+    atol[6:9] = atol[9:12] * 1e-3           # λ_r ~ λ_v / (1000 s)
+    atol[12] = 1e-12                        # Δv, km/s
+    return atol
+
+
+def _latitude_deg(x: np.ndarray) -> float:
+    return float(np.degrees(np.arcsin(x[2] / np.linalg.norm(x[:3]))))
+
+
+def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.ndarray, t_end: float,
+             progress: Callable[[float, str], None] | None = None) -> Simulation:
+    """Run the controllers arc by arc from t = 0 to t_end, switching per ``scheduler``."""
+    wall = time.perf_counter()
+    sched = Scheduler(settings.schedule, 0.0, t_end)
+    pf, pi, grav, eph, rot, _ = force_model.model
+    mu = force_model.mu
+    t, x = 0.0, np.asarray(x0, dtype=float).copy()
+    dv_total = 0.0
+    ts, ys, arcs = [], [], []
+    status = "succeeded"
+    while t < t_end - 1e-9:
+        seg = sched.next_segment(t, x)
+        cp = settings.cp.copy()
+        if seg.controller == "A":
+            cp[C.CP_W1], cp[C.CP_W2] = seg.w1, seg.w2
+        else:
+            cp[C.CP_W1] = cp[C.CP_W2] = cp[C.CP_WA] = cp[C.CP_WE] = 0.0
+        m = (pf, pi, grav, eph, rot, cp)
+        a_osc = orbit_angles(x, mu, settings.cp[C.CP_WM])[0]
+        tau = sqrt(abs(a_osc) ** 3 / mu)
+        if seg.controller == "A":
+            problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2)
+        elif settings.terminal_target in ("plane", "controllable"):
+            rows = (0, 1)
+            if settings.terminal_target == "controllable":  # the element out-of-plane thrust can move here
+                rows = (1,) if "equator" in seg.reason else (0,) if "pole" in seg.reason else (0, 1)
+            problem = ControllerBPlane(cp, tau, settings.residual_rel, settings.residual_abs_kms2,
+                                       settings.plane_tol_rad, seg.t1_s, rows=rows)
+            # continuation from the full-state solution: from λ(t0) = 0 Newton can stall on long arcs
+            full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
+            pre = solve_arc(full, m, t, seg.t1_s, x, t_out[:0], settings.solver, settings.max_iterations,
+                            settings.rtol, atol_vector(settings, cp))
+            if pre.converged:
+                problem.guess_from_full_state(pre)
+        else:
+            problem = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
+        last = seg.t1_s >= t_end - 1e-9
+        sel = (t_out >= t) & ((t_out <= seg.t1_s) if last else (t_out < seg.t1_s))
+        sol = solve_arc(problem, m, t, seg.t1_s, x, t_out[sel], settings.solver, settings.max_iterations,
+                        settings.rtol, atol_vector(settings, cp))
+        run = sol.run
+        y_seg = run.y_out.copy()
+        y_seg[:, 12] += dv_total
+        ts.append(run.t_out)
+        ys.append(y_seg)
+        x_end = run.y_final[:6].copy()
+        arcs.append(Arc(t, seg.t1_s, seg.mode, seg.reason, sol, problem.lam0(sol.z), float(run.y_final[12]),
+                        _latitude_deg(x), _latitude_deg(x_end)))
+        if not sol.converged:
+            status = (f"not converged: arc {len(arcs)} ({seg.mode}, t = {t:.1f}-{seg.t1_s:.1f} s): {sol.message}")
+            t = seg.t1_s
+            x = x_end
+            break
+        dv_total += float(run.y_final[12])
+        t, x = seg.t1_s, x_end
+        if progress is not None:
+            progress(min(1.0, t / t_end), f"{seg.mode} arc {len(arcs)}, t = {t / 86400.0:.3f} d")
+    sim = Simulation(np.concatenate(ts) if ts else np.empty(0), np.concatenate(ys) if ys else np.empty((0, 13)),
+                     arcs, status, t, x, time.perf_counter() - wall)
+    return sim

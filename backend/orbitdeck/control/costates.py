@@ -1,0 +1,223 @@
+"""Compiled state + costate right-hand sides of the necessary conditions (thesis §4.4).
+
+    ẋ = f(x, u):  ṙ = v,  v̇ = a(t, r, v) + u                                   (4.9 = 3.27-3.32)
+    λ̇ = −(∂f/∂x)ᵀ λ − (∂L/∂x)ᵀ:  λ̇_r = −A_rᵀ λ_v − ∂L/∂r,  λ̇_v = −λ_r − A_vᵀ λ_v − ∂L/∂v   (4.32)
+    u = −λ_v / (2 w3 s²)                                                        (4.58-4.60)
+
+with A_r = ∂a/∂r and A_v = ∂a/∂v. ``CP_POINT_MASS`` = 0 uses the FULL gravity gradient of the
+truncated field plus the centrifugal and third-body tidal terms (``acceleration_partials``);
+= 1 uses the thesis' point-mass partials 4.37-4.39 (central Moon, Earth, Sun, centrifugal) while
+the state still feels the full field. A_v is the Coriolis matrix (4.37e, 4.38d).
+
+State layout: y = [r(3), v(3), λ_r(3), λ_v(3), Δv(1)] (13), Δv = ∫|u| dt in km/s.
+With the variational equations (``state_costate_stm_rhs``) 12×6 more entries follow: the
+columns Φ_j = ∂y[0:12]/∂λ_j(t0), stored column after column. Their equations linearize the
+system above; ∂/∂x of A_rᵀλ_v (a third derivative of the potential) is taken for the central
+term only, and ∂²L/∂x² by central differences of the analytic gradient. These Φ serve as the
+Newton Jacobian only: a less exact Jacobian costs iterations, never accuracy (the residual is
+always that of the full nonlinear integration).
+"""
+
+from __future__ import annotations
+
+from math import sqrt
+
+import numba as nb
+import numpy as np
+
+from orbitdeck.control.cost import (
+    CP_MU,
+    CP_POINT_MASS,
+    CP_UMAX,
+    CP_USCALE,
+    CP_W3,
+    CP_WM,
+    optimal_control,
+    state_cost_and_gradient,
+)
+from orbitdeck.physics.dynamics import (  # _bodies: the force model's Earth/Sun interpolation
+    PF_MU_EARTH,
+    PF_MU_SUN,
+    PI_EARTH,
+    PI_SUN,
+    _bodies,
+    acceleration_partials,
+    natural_acceleration,
+)
+from orbitdeck.propagation.integrator import RHS_SIG
+
+N_BASE = 13
+N_UNKNOWN = 6
+N_STM = N_BASE + 12 * N_UNKNOWN
+IDX_DV = 12
+
+
+@nb.njit(cache=True, inline="always")
+def _add_tidal_gradient(r, bx, by, bz, mu, G):
+    """∂/∂r of −μ (r − r_b)/|r − r_b|³ (eqs 4.37-4.39, Earth and Sun terms)."""
+    d = (r[0] - bx, r[1] - by, r[2] - bz)
+    d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
+    d3 = d2 * sqrt(d2)
+    d5 = d3 * d2
+    for i in range(3):
+        for j in range(3):
+            G[i, j] += mu * (3.0 * d[i] * d[j] / d5 - (1.0 / d3 if i == j else 0.0))
+
+
+@nb.njit(cache=True)
+def point_mass_partials(t, r, m, cp, Ar):
+    """∂a/∂r of thesis eqs 4.37-4.39: central Moon, Earth and Sun point masses, centrifugal ω_m²."""
+    pf, pi = m[0], m[1]
+    mu = cp[CP_MU]
+    x, y, z = r[0], r[1], r[2]
+    r2 = x * x + y * y + z * z
+    rn = sqrt(r2)
+    r3 = r2 * rn
+    r5 = r3 * r2
+    rv = (x, y, z)
+    for i in range(3):
+        for j in range(3):
+            Ar[i, j] = 3.0 * mu * rv[i] * rv[j] / r5 - (mu / r3 if i == j else 0.0)
+    wm = cp[CP_WM]
+    Ar[0, 0] += wm * wm
+    Ar[1, 1] += wm * wm
+    if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
+        ex, ey, ez, sx, sy, sz = _bodies(t, m)
+        if pi[PI_EARTH] != 0:
+            _add_tidal_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
+        if pi[PI_SUN] != 0:
+            _add_tidal_gradient(r, sx, sy, sz, pf[PF_MU_SUN], Ar)
+
+
+@nb.njit(cache=True)
+def _dynamics_and_partials(t, y, m, cp, a, Ar, Av):
+    r = y[0:3]
+    v = y[3:6]
+    if cp[CP_POINT_MASS] > 0.5:
+        natural_acceleration(t, r, v, m, a)
+        point_mass_partials(t, r, m, cp, Ar)
+        wm = cp[CP_WM]
+        for i in range(3):
+            for j in range(3):
+                Av[i, j] = 0.0
+        Av[0, 1] = 2.0 * wm
+        Av[1, 0] = -2.0 * wm
+    else:
+        for i in range(3):
+            for j in range(3):
+                Ar[i, j] = 0.0
+        acceleration_partials(t, r, v, m, a, Ar, Av)
+
+
+@nb.njit(cache=True)
+def _base_rhs(t, y, m, out, a, Ar, Av, u, g):
+    """Fills out[0:13]; leaves a, A_r, A_v, u and g = ∂L/∂x for the variational part."""
+    cp = m[5]
+    _dynamics_and_partials(t, y, m, cp, a, Ar, Av)
+    optimal_control(y[9:12], cp, u)
+    state_cost_and_gradient(t, y[0:6], cp, g)
+    for i in range(3):
+        out[i] = y[3 + i]
+        out[3 + i] = a[i] + u[i]
+    for i in range(3):
+        out[6 + i] = -(Ar[0, i] * y[9] + Ar[1, i] * y[10] + Ar[2, i] * y[11]) - g[i]
+        out[9 + i] = -y[6 + i] - (Av[0, i] * y[9] + Av[1, i] * y[10] + Av[2, i] * y[11]) - g[3 + i]
+    out[IDX_DV] = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+
+
+@nb.njit(RHS_SIG, cache=True)
+def state_costate_rhs(t, y, m, out):
+    """The 13-D system: state, costates (eq 4.32) and the Δv quadrature."""
+    a = np.empty(3)
+    Ar = np.empty((3, 3))
+    Av = np.empty((3, 3))
+    u = np.empty(3)
+    g = np.empty(6)
+    _base_rhs(t, y, m, out, a, Ar, Av, u, g)
+
+
+@nb.njit(cache=True)
+def cost_hessian_fd(t, x, cp, H):
+    """∂²L/∂x² (6×6) by central differences of the analytic gradient (steps 1 m, 1 mm/s)."""
+    xp = np.empty(6)
+    gp = np.empty(6)
+    gm = np.empty(6)
+    for k in range(6):
+        h = 1e-3 if k < 3 else 1e-6
+        for i in range(6):
+            xp[i] = x[i]
+        xp[k] = x[k] + h
+        state_cost_and_gradient(t, xp, cp, gp)
+        xp[k] = x[k] - h
+        state_cost_and_gradient(t, xp, cp, gm)
+        for i in range(6):
+            H[i, k] = (gp[i] - gm[i]) / (2.0 * h)
+    for i in range(6):  # symmetrize
+        for k in range(i + 1, 6):
+            s = 0.5 * (H[i, k] + H[k, i])
+            H[i, k] = s
+            H[k, i] = s
+
+
+@nb.njit(cache=True)
+def _central_third_derivative(r, lam, mu, T):
+    """T = ∂(∇∇(μ/r)·λ)/∂r, the central-field part of ∂(A_rᵀλ_v)/∂r (symmetric 3×3)."""
+    x2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
+    rn = sqrt(x2)
+    r5 = x2 * x2 * rn
+    r7 = r5 * x2
+    rl = r[0] * lam[0] + r[1] * lam[1] + r[2] * lam[2]
+    for i in range(3):
+        for j in range(3):
+            T[i, j] = mu * (3.0 * (r[i] * lam[j] + lam[i] * r[j] + (rl if i == j else 0.0)) / r5
+                            - 15.0 * rl * r[i] * r[j] / r7)
+
+
+@nb.njit(RHS_SIG, cache=True)
+def state_costate_stm_rhs(t, y, m, out):
+    """The 13-D system plus the 12×6 variational columns ∂y/∂λ(t0) (Newton Jacobian)."""
+    cp = m[5]
+    a = np.empty(3)
+    Ar = np.empty((3, 3))
+    Av = np.empty((3, 3))
+    u = np.empty(3)
+    g = np.empty(6)
+    _base_rhs(t, y, m, out, a, Ar, Av, u, g)
+    H = np.empty((6, 6))
+    cost_hessian_fd(t, y[0:6], cp, H)
+    T = np.empty((3, 3))
+    _central_third_derivative(y[0:3], y[9:12], cp[CP_MU], T)
+    k = -1.0 / (2.0 * cp[CP_W3] * cp[CP_USCALE] * cp[CP_USCALE])
+    umax = cp[CP_UMAX]
+    un = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    saturated = umax > 0.0 and un >= umax * (1.0 - 1e-12)
+    # saturated: u = umax û(λ_v) → δu = (umax/|u_free|)(I − ûûᵀ) k δλ_v
+    sat_f = 0.0
+    if saturated:
+        free = abs(k) * sqrt(y[9] * y[9] + y[10] * y[10] + y[11] * y[11])
+        sat_f = umax / free
+    du = np.empty(3)
+    for j in range(N_UNKNOWN):
+        b = N_BASE + 12 * j
+        for i in range(3):
+            du[i] = k * y[b + 9 + i]
+        if saturated:
+            uh0, uh1, uh2 = u[0] / un, u[1] / un, u[2] / un
+            d = uh0 * du[0] + uh1 * du[1] + uh2 * du[2]
+            du[0] = sat_f * (du[0] - d * uh0)
+            du[1] = sat_f * (du[1] - d * uh1)
+            du[2] = sat_f * (du[2] - d * uh2)
+        for i in range(3):
+            out[b + i] = y[b + 3 + i]
+            acc = du[i]
+            for q in range(3):
+                acc += Ar[i, q] * y[b + q] + Av[i, q] * y[b + 3 + q]
+            out[b + 3 + i] = acc
+        for i in range(3):
+            acc_r = 0.0
+            acc_v = -y[b + 6 + i]
+            for q in range(3):
+                acc_r -= (T[i, q] + H[i, q]) * y[b + q] + H[i, 3 + q] * y[b + 3 + q] + Ar[q, i] * y[b + 9 + q]
+                acc_v -= H[3 + i, q] * y[b + q] + H[3 + i, 3 + q] * y[b + 3 + q] + Av[q, i] * y[b + 9 + q]
+            out[b + 6 + i] = acc_r
+            out[b + 9 + i] = acc_v

@@ -1,0 +1,152 @@
+"""Indirect single shooting for one arc: find the unknown initial costates (thesis §4.2).
+
+Two Newton solvers on the same residual F(z) (z = λ(t0), plus multipliers for some terminal
+conditions; F is built by the controller, see ``controllers``):
+
+- ``transition-matrix``: the thesis' algorithm, steps 1-7 of §4.2: integrate with the guess
+  (first guess λ(t0) = 0), build the transition matrix ∂F/∂z column by column from n further
+  integrations with one unknown perturbed (finite differences), correct z by eq 4.17-4.18,
+  repeat. n + 1 integrations of the 13-D system per iteration.
+- ``stm``: the same Newton step with ∂F/∂z from the variational equations integrated along
+  (``costates.state_costate_stm_rhs``), one 85-D integration per iteration, with step halving
+  when a full step would increase the residual.
+
+Every residual is scaled by its tolerance, so convergence means ‖F‖∞ ≤ 1. An arc that does not
+converge in ``max_iterations`` returns ``converged = False`` with its residual history; callers
+must surface it (never use the result silently).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from orbitdeck.control import costates as K
+from orbitdeck.propagation import integrator as itg
+
+_NO_EVENTS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
+STM_TOL_FACTOR = np.sqrt(K.N_BASE / K.N_STM)  # the RMS error norm counts every component
+
+
+@dataclass
+class Integration:
+    t_out: np.ndarray
+    y_out: np.ndarray         # (n_out, 13) samples at t_out
+    y_final: np.ndarray       # 13 or 85
+    steps: int
+    rhs_evaluations: int
+    status: int
+
+    @property
+    def ok(self) -> bool:
+        return self.status == itg.STATUS_DONE
+
+
+@dataclass
+class ArcSolution:
+    converged: bool
+    iterations: int
+    residual_history: list[float]
+    integrations: int
+    steps: int
+    rhs_evaluations: int
+    wall_s: float
+    z: np.ndarray
+    run: Integration
+    message: str = ""
+    extra: dict = field(default_factory=dict)
+
+
+def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: np.ndarray, with_stm: bool,
+              rtol: float, atol13: np.ndarray, max_steps: int = 2_000_000) -> Integration:
+    """Integrate state + costates (and optionally the variational columns) from t0 to t1."""
+    if with_stm:
+        y0 = np.zeros(K.N_STM)
+        for j in range(K.N_UNKNOWN):
+            y0[K.N_BASE + 12 * j + 6 + j] = 1.0  # ∂λ(t0)/∂λ_j(t0) = e_j
+        atol = np.full(K.N_STM, 1e30)
+        atol[: K.N_BASE] = atol13 * STM_TOL_FACTOR
+        rt = rtol * STM_TOL_FACTOR
+        rhs = K.state_costate_stm_rhs
+    else:
+        y0 = np.zeros(K.N_BASE)
+        atol = np.ascontiguousarray(atol13, dtype=np.float64)
+        rt = rtol
+        rhs = K.state_costate_rhs
+    y0[0:6] = x0
+    y0[6:12] = lam0
+    t_out = np.ascontiguousarray(t_out, dtype=np.float64)
+    # dop853_h takes the rhs as a typed function pointer (RHS_SIG): no specialization on our rhs is
+    # compiled into (and cached with) the integrator
+    r = itg.dop853_h(rhs, itg.no_events, m, float(t0), y0, float(t1), t_out, rt, atol, 0.0, 0, _NO_EVENTS[0],
+                     _NO_EVENTS[1], max_steps, 0.0)
+    y_out, n_out, _et, _ek, _ey, _ne, status, nsteps, nfev, _tf, y_final, _h = r
+    return Integration(t_out[:n_out], np.ascontiguousarray(y_out[:n_out, : K.N_BASE]), y_final.copy(), int(nsteps),
+                       int(nfev), int(status))
+
+
+def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
+              max_iterations: int, rtol: float, atol13: np.ndarray) -> ArcSolution:
+    """Newton on problem.residual(z) = 0 for one arc; see the module docstring."""
+    wall = time.perf_counter()
+    z = problem.guess()
+    history: list[float] = []
+    n_int = steps = nfev = 0
+    use_stm = solver == "stm"
+
+    def run(zz, stm):
+        nonlocal n_int, steps, nfev
+        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out, stm, rtol, atol13)
+        n_int += 1
+        steps += res.steps
+        nfev += res.rhs_evaluations
+        return res
+
+    cur = run(z, use_stm)
+    if not cur.ok:
+        return ArcSolution(False, 0, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
+                           f"integration failed (status {cur.status})")
+    F = problem.residual(cur, z)
+    history.append(float(np.max(np.abs(F))))
+    iterations = 0
+    while history[-1] > 1.0 and iterations < max_iterations:
+        if use_stm:
+            J = problem.jacobian(cur, z)
+        else:
+            J = np.empty((F.size, z.size))
+            steps_fd = problem.fd_steps(z)
+            for j in range(z.size):
+                zp = z.copy()
+                zp[j] += steps_fd[j]
+                pert = run(zp, False)
+                J[:, j] = (problem.residual(pert, zp, frozen=True) - F) / steps_fd[j]
+        try:
+            dz = np.linalg.solve(J, -F)
+        except np.linalg.LinAlgError:
+            dz = np.linalg.lstsq(J, -F, rcond=None)[0]
+        iterations += 1
+        alpha = 1.0
+        base = float(np.linalg.norm(F))
+        for _halving in range(6 if use_stm else 1):
+            z_try = z + alpha * dz
+            nxt = run(z_try, use_stm)
+            # accept on the 2-norm with the current scaling (the tolerance scale moves with max|u|)
+            ok = nxt.ok and (not use_stm or alpha < 0.05
+                             or float(np.linalg.norm(problem.residual(nxt, z_try, frozen=True))) < base)
+            if ok:
+                break
+            alpha *= 0.5
+        if not nxt.ok:
+            return ArcSolution(False, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
+                               f"integration failed (status {nxt.status}) during iteration {iterations}")
+        z, cur, F = z_try, nxt, problem.residual(nxt, z_try)
+        history.append(float(np.max(np.abs(F))))
+        if not np.isfinite(history[-1]):
+            break
+    converged = history[-1] <= 1.0
+    msg = "" if converged else (
+        f"not converged after {iterations} iterations: scaled residual {history[-1]:.3g} (tolerance 1)"
+    )
+    return ArcSolution(converged, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur, msg)
