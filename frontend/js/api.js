@@ -61,5 +61,5 @@ export const urls = {
   sharedScene: (token) => `/api/share/${encodeURIComponent(token)}/scene.viser`,
   jobExport: (id, fmt) => `/api/jobs/${encodeURIComponent(id)}/export/${fmt}`,
   sharedExport: (token, fmt) => `/api/share/${encodeURIComponent(token)}/export/${fmt}`,
-  viewer: (sceneUrl) => `/vendor/viser/index.html?playbackPath=${encodeURIComponent(sceneUrl)}`,
+  viewer: (sceneUrl) => `/vendor/viser/index.html?playbackPath=${encodeURIComponent(sceneUrl)}&darkMode`,
 };

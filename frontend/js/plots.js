@@ -265,14 +265,45 @@ function formationFigures(r) {
         scene: { aspectmode: "data", xaxis: { title: { text: "x radial [m]" } }, yaxis: { title: { text: "y along-track [m]" } }, zaxis: { title: { text: "z cross-track [m]" } } } },
     }),
   }];
+  const segments = (r.segments || []).length > 1 ? r.segments.map((g) => ({ t0_s: g.t0_s, t1_s: g.t1_s, mode: g.label })) : null;
   if (r.a_cmd_ms2) {
     figs.push({
-      id: "thrust", nav: "Acceleration", title: "Commanded acceleration",
+      id: "thrust", nav: "Acceleration", title: "Commanded acceleration", note: segments ? "bands: phases of the manoeuvre" : "",
       build: () => historyGrid(t, tAxis, [
         { title: "a [m/s²]", traces: [{ y: column(r.a_cmd_ms2, 0), name: "a_x radial" }, { y: column(r.a_cmd_ms2, 1), name: "a_y along-track" }, { y: column(r.a_cmd_ms2, 2), name: "a_z cross-track" }] },
         ...(r.a_mag_ms2 ? [{ title: "|a| [m/s²]", traces: [{ y: r.a_mag_ms2, name: "|a|", color: "#444" }] }] : []),
-      ]),
+      ], { modes: segments }),
     });
+  }
+  if (r.plots?.tracking_error_deg?.length === t.length) {
+    figs.push({ id: "tracking", nav: "Sun tracking", title: "Sun-vector tracking error", build: () => historyGrid(t, tAxis, [{ y: r.plots.tracking_error_deg, title: "tracking error [deg]" }]) });
+  }
+  const vs = r.verification_series || {};
+  const checks = [["cw_position_error_m", "numerical CW vs the law's closed form"], ["nonlinear_position_error_m", "two-body nonlinear vs CW"]].filter(([k]) => vs[k]?.length === t.length);
+  if (checks.length) {
+    figs.push({
+      id: "verification", nav: "Verification", title: "Verification: position differences along the trajectory",
+      note: "log scale; zero differences are not drawn",
+      build: () => historyGrid(t, tAxis, [{ title: "|Δr| [m]", log: true, range: logRange(checks.flatMap(([k]) => vs[k])),
+        traces: checks.map(([k, name], j) => ({ y: vs[k].map((v) => (v > 0 ? v : null)), name, color: COLORS[j + 1] })) }]),
+    });
+  }
+  const surfaces = r.plots?.reachable_surface;
+  if (surfaces?.surfaces?.length) {
+    figs.push({
+      id: "reachable", nav: `Fig ${surfaces.figure}`, title: `Fig ${surfaces.figure}: ${surfaces.title}`, note: `${surfaces.source}; ${surfaces.assumptions}`,
+      build: () => ({
+        data: surfaces.surfaces.map((sf, k) => ({ type: "surface", x: sf.x_m, y: sf.y_m, z: sf.z_m, name: `|a| = ${fmt(sf.accel_ms2, 3)} m/s²`,
+          showscale: false, opacity: 0.55 + 0.15 * k, colorscale: [[0, COLORS[k % COLORS.length]], [1, COLORS[k % COLORS.length]]], showlegend: true,
+          hovertemplate: `|a| = ${fmt(sf.accel_ms2, 3)} m/s²<br>x %{x:.4g} m, y %{y:.4g} m, z %{z:.4g} m<extra></extra>` })),
+        layout: { ...BASE_LAYOUT, height: 440, hovermode: "closest", margin: { l: 0, r: 0, t: 10, b: 0 },
+          scene: { aspectmode: "data", xaxis: { title: { text: "x radial [m]" } }, yaxis: { title: { text: "y along-track [m]" } }, zaxis: { title: { text: "z cross-track [m]" } } } },
+      }),
+    });
+  }
+  const field = r.plots?.thrust_field;
+  if (field?.x_m?.length) {
+    figs.push({ id: "thrustfield", nav: `Fig ${field.figure}`, title: `Fig ${field.figure}: ${field.title}`, note: `${field.source}; ${field.assumptions}`, build: () => quiverFigure(field) });
   }
   if (r.dv_ms && typeof r.dv_ms === "object") {
     const keys = ["x", "y", "z"].filter((k) => k in r.dv_ms);
@@ -286,6 +317,37 @@ function formationFigures(r) {
     });
   }
   return figs;
+}
+
+function logRange(values) {
+  const pos = values.filter((v) => v > 0 && Number.isFinite(v));
+  if (!pos.length) return [-1, 1];
+  return [Math.log10(Math.min(...pos)) - 0.3, Math.log10(Math.max(...pos)) + 0.3];
+}
+
+/** Thrust vectors on a grid (x-z plane) as arrows scaled to the grid spacing. */
+function quiverFigure(f) {
+  const dx = Math.abs(f.x_m[1] - f.x_m[0]) || 1, dz = Math.abs(f.z_m[1] - f.z_m[0]) || 1;
+  let amax = 0;
+  f.a_x_ms2.forEach((row, i) => row.forEach((ax, j) => { amax = Math.max(amax, Math.hypot(ax, f.a_z_ms2[i][j])); }));
+  const scale = 0.9 * Math.min(dx, dz) / (amax || 1);
+  const lx = [], lz = [], tipx = [], tipz = [], ang = [], mag = [];
+  // a_x_ms2[i][j]: i indexes z, j indexes x (the result's grid convention: rows follow z_m)
+  f.a_x_ms2.forEach((row, i) => row.forEach((ax, j) => {
+    const az = f.a_z_ms2[i][j], x0 = f.x_m[j], z0 = f.z_m[i];
+    const x1 = x0 + scale * ax, z1 = z0 + scale * az;
+    lx.push(x0, x1, null); lz.push(z0, z1, null); tipx.push(x1); tipz.push(z1);
+    ang.push(90 - (Math.atan2(az, ax) * 180) / Math.PI); mag.push(Math.hypot(ax, az));
+  }));
+  return {
+    data: [
+      { type: "scatter", mode: "lines", x: lx, y: lz, line: { color: "#1f5fa8", width: 1.2 }, hoverinfo: "skip", name: "a (x, z)", showlegend: false },
+      { type: "scatter", mode: "markers", x: tipx, y: tipz, marker: { symbol: "arrow", size: 8, angle: ang, color: mag, colorscale: "Viridis", showscale: true, colorbar: { title: { text: "|a| [m/s²]" }, thickness: 10 } },
+        hovertemplate: "|a| = %{marker.color:.3e} m/s²<extra></extra>", showlegend: false },
+      { type: "scatter", mode: "markers", x: [0], y: [0], marker: { symbol: "square", size: 8, color: "#333" }, name: "target", showlegend: false },
+    ],
+    layout: { ...BASE_LAYOUT, hovermode: "closest", height: 420, xaxis: axis("x radial [m]"), yaxis: axis("z cross-track [m]", { scaleanchor: "x", scaleratio: 1 }) },
+  };
 }
 
 // --- summary ------------------------------------------------------------------------------------
@@ -308,6 +370,14 @@ export function summaryRows(r, status) {
   if (typeof r.thrust_mean_N === "number") rows.push(["mean thrust", `${fmt(r.thrust_mean_N, 4)} N`]);
   if (typeof r.thrust_max_N === "number") rows.push(["max thrust", `${fmt(r.thrust_max_N, 4)} N`]);
   if (r.arcs?.length) rows.push(["arcs converged", `${r.arcs.filter((a) => a.converged).length} / ${r.arcs.length}`]);
+  if (r.budget?.dv_gimballed_ms !== undefined) rows.push(["Δv gimballed", `${fmt(r.budget.dv_gimballed_ms, 5)} m/s`]);
+  if (r.budget?.thrust_max_N !== undefined) rows.push(["peak thrust", `${fmt(r.budget.thrust_max_N, 4)} N`]);
+  if (r.geometry?.range_max_m !== undefined) rows.push(["range", `${fmt(r.geometry.range_min_m, 4)} … ${fmt(r.geometry.range_max_m, 4)} m`]);
+  if (r.orbit?.period_s !== undefined) rows.push(["target period", `${fmt(r.orbit.period_s / 3600, 5)} h`]);
+  for (const [k, label] of [["cw", "CW check max |Δr|"], ["nonlinear", "nonlinear max |Δr|"]]) {
+    const v = r.verification?.[k]?.max_position_error_m;
+    if (v !== undefined) rows.push([label, `${fmt(v, 3)} m`]);
+  }
   if (r.stats?.wall_s !== undefined) rows.push(["run time", `${fmt(r.stats.wall_s, 4)} s`]);
   if (r.stats?.steps !== undefined) rows.push(["integrator steps", `${r.stats.steps}`]);
   return rows;

@@ -263,11 +263,16 @@ class VectorField extends Field {
   render() {
     const row = el("div", { class: "vector" }, this.items.map((input, k) =>
       el("span", { class: "component" }, el("span", { class: "component-name", text: VECTOR_COMPONENTS[k] || String(k) }), input)));
-    return this.labelled(row, { hint: `${this.length} components` });
+    const root = this.labelled(row, { hint: `${this.length} components` });
+    root.classList.add("field-wide");
+    return root;
   }
   set(v) {
     const value = v === undefined ? this.defaultValue : v;
-    this.items.forEach((input, k) => { input.value = Array.isArray(value) && value[k] !== undefined ? String(value[k]) : ""; });
+    this.items.forEach((input, k) => {
+      input.value = Array.isArray(value) && value[k] !== undefined ? String(value[k]) : "";
+      input.placeholder = value === undefined && !this.required ? "default" : "";
+    });
   }
   get() {
     const values = this.items.map((input) => parseNumber(input.value));
@@ -283,21 +288,32 @@ class VectorField extends Field {
   }
 }
 
-/** Variable-length list of numbers, typed as "0, 30, -30". */
+/** Variable-length list of numbers, typed as "0, 30, -30". Left untouched and absent from the spec,
+ * it is omitted, so the service applies its own default list (schemas do not show factory defaults). */
 class NumberListField extends Field {
   constructor(form, path, name, schema, required) {
     super(form, path, name, schema, required);
     this.itemSchema = schema.items || {};
-    this.input = el("input", { id: this.id, type: "text", name: path, spellcheck: "false", autocomplete: "off", class: "num", placeholder: "none" });
+    this.explicit = false;
+    this.input = el("input", { id: this.id, type: "text", name: path, spellcheck: "false", autocomplete: "off", class: "num" });
+    this.input.addEventListener("input", () => { this.explicit = true; });
     this.wire(this.input);
   }
   render() {
     const r = rangeHint("each", this.itemSchema, this.info.unit);
     return this.labelled(this.input, { hint: `comma-separated${r ? "; " + r : ""}` });
   }
-  set(v) { const value = v === undefined ? (this.defaultValue ?? []) : v; this.input.value = Array.isArray(value) ? value.join(", ") : String(value ?? ""); }
+  set(v) {
+    const value = v === undefined ? this.defaultValue : v;
+    this.explicit = value !== undefined;
+    this.input.placeholder = this.explicit ? "none" : "service default";
+    this.input.value = Array.isArray(value) ? value.join(", ") : String(value ?? "");
+  }
   parts() { return this.input.value.split(/[,;\s]+/).filter((s) => s !== ""); }
-  get() { return this.parts().map((s) => { const p = parseNumber(s); return p.value ?? s; }); }
+  get() {
+    if (!this.explicit && !this.parts().length) return undefined;
+    return this.parts().map((s) => { const p = parseNumber(s); return p.value ?? s; });
+  }
   check() {
     for (const s of this.parts()) {
       const p = parseNumber(s);
@@ -305,7 +321,8 @@ class NumberListField extends Field {
       const r = rangeError(p.value, this.itemSchema, "each", this.info.unit);
       if (r) return r;
     }
-    if (this.schema.minItems && this.parts().length < this.schema.minItems) return `at least ${this.schema.minItems} values`;
+    if (this.schema.minItems && this.explicit && this.parts().length < this.schema.minItems) return `at least ${this.schema.minItems} values`;
+    if (this.schema.maxItems && this.parts().length > this.schema.maxItems) return `at most ${this.schema.maxItems} values`;
     return null;
   }
 }
@@ -347,7 +364,11 @@ class ObjectField extends Field {
         if (name === exclusive[0]) body.append(this.renderChoice(exclusive, props));
         continue;
       }
-      const child = this.form.makeField(`${this.path ? this.path + "." : ""}${name}`, name, props[name], required.has(name));
+      const path = `${this.path ? this.path + "." : ""}${name}`;
+      const picked = this.form.siblingSelectedVariants(props, name, this.children);
+      const child = picked
+        ? new SelectedUnionField(this.form, path, name, props[name], required.has(name), picked.selector, picked.variants)
+        : this.form.makeField(path, name, props[name], required.has(name));
       this.children.set(name, child);
       body.append(child.render());
     }
@@ -484,6 +505,41 @@ class UnionField extends Field {
   validate() { this.showError(null); return this.panes.get(this.current).validate(); }
 }
 
+/**
+ * Parameters whose model a sibling enum picks (a formation job's ``params`` for its ``law``):
+ * the schema lists the models as ``anyOf``; each enum value names one by its title
+ * ("pco" -> "PcoParams"). Shows the chosen law's fields and follows the selector.
+ */
+class SelectedUnionField extends Field {
+  constructor(form, path, name, schema, required, selector, variants) {
+    super(form, path, name, schema, required);
+    this.selector = selector;
+    this.variants = variants;  // Map value -> schema
+    this.panes = new Map();
+  }
+  render() {
+    const body = el("div", { class: "group-body" });
+    for (const [value, schema] of this.variants) {
+      const pane = new ObjectField(this.form, this.path, this.name, schema, false,
+        { title: `${this.selector.info.label} ${value}: ${schema.description || "parameters"}` });
+      this.panes.set(value, pane);
+      body.append(pane.render());
+    }
+    this.root = el("div", { class: "selected-union", "data-path": this.path }, this.errorEl, body);
+    this.selector.input.addEventListener("change", () => this.show());
+    return this.root;
+  }
+  current() { return this.panes.get(this.selector.get()) || this.panes.values().next().value; }
+  show() { const cur = this.current(); for (const pane of this.panes.values()) pane.root.hidden = pane !== cur; }
+  set(v) {
+    this.show();
+    for (const pane of this.panes.values()) pane.set(pane === this.current() && v ? v : {});
+  }
+  get() { return this.current().get(); }
+  fields() { return [this, ...this.current().fields()]; }
+  validate() { this.showError(null); return this.current().validate(); }
+}
+
 /** The whole editor: a kind selector and one group per block of the chosen kind's spec. */
 export class SpecForm {
   constructor(container, rootSchema, { onChange } = {}) {
@@ -531,6 +587,28 @@ export class SpecForm {
       if (item.type === "number" || item.type === "integer") return new NumberListField(this, path, name, s, required);
     }
     return new JsonField(this, path, name, s, required);
+  }
+
+  /** For an ``anyOf`` of object models with no discriminator, the already-drawn sibling enum whose
+   * values name the models by title ("pco" -> "PcoParams"), or null. */
+  siblingSelectedVariants(props, name, drawn) {
+    const node = props[name];
+    const options = (node.anyOf || node.oneOf || []).filter((o) => o.type !== "null");
+    if (options.length < 2 || node.discriminator) return null;
+    const models = options.map((o) => this.resolver.resolve(o));
+    if (!models.every((m) => m.properties && m.title)) return null;
+    const pascal = (v) => String(v).split(/[^a-zA-Z0-9]+/).filter(Boolean).map((w) => w[0].toUpperCase() + w.slice(1)).join("");
+    for (const [sibling, field] of drawn) {
+      if (!(field instanceof EnumField)) continue;
+      const variants = new Map();
+      for (const value of field.schema.enum) {
+        const match = models.filter((m) => m.title.startsWith(pascal(value)) && /^[A-Z]?[a-z]*$/.test(m.title.slice(pascal(value).length)));
+        if (match.length !== 1) { variants.clear(); break; }
+        variants.set(value, match[0]);
+      }
+      if (variants.size === field.schema.enum.length) return { selector: field, variants, sibling };
+    }
+    return null;
   }
 
   /** Draws the form for ``kind``; keeps whatever of ``spec`` that kind has fields for. */

@@ -2,7 +2,7 @@
 // JSON-schema description into a label, a unit and a range hint, and formats numbers.
 
 const SUFFIX_UNITS = [
-  ["_kms2", "km/s²"], ["_ms2", "m/s²"], ["_kms", "km/s"], ["_ms", "m/s"], ["_km", "km"], ["_m", "m"],
+  ["_km3_s2", "km³/s²"], ["_m3_s2", "m³/s²"], ["_kms2", "km/s²"], ["_ms2", "m/s²"], ["_kms", "km/s"], ["_ms", "m/s"], ["_km", "km"], ["_m", "m"],
   ["_deg", "deg"], ["_rad", "rad"], ["_days", "days"], ["_s", "s"], ["_N", "N"], ["_kg", "kg"],
   ["_kmh", "km/h"],
 ];
@@ -26,14 +26,19 @@ export function unitFromName(name) {
   return null;
 }
 
+/** "km^3/s^2" -> "km³/s²" (the schema's plain-text units, typeset). */
+export function prettyUnit(unit) {
+  return unit.replace(/\^2/g, "²").replace(/\^3/g, "³").replace(/\^-1/g, "⁻¹").replace(/\^-2/g, "⁻²");
+}
+
 /** What a form shows for one field: label, unit (or null), longer help text. */
 export function describeField(name, schema) {
   const { unit, text } = splitDescription(schema.description);
-  const base = name.replace(/_(kms2|ms2|kms|ms|km|m|deg|rad|days|s|N|kg)$/, "");
+  const base = name.replace(/_(km3_s2|m3_s2|kms2|ms2|kms|ms|km|m|deg|rad|days|s|N|kg)$/, "");
   const pretty = base.replace(/_/g, " ");
   const symbol = SYMBOLS[name];
   const label = symbol ? symbol : pretty.charAt(0).toUpperCase() + pretty.slice(1);
-  const resolvedUnit = unit && unit !== "-" ? unit : (unit === "-" ? "–" : unitFromName(name));
+  const resolvedUnit = unit && unit !== "-" ? prettyUnit(unit) : (unit === "-" ? "–" : unitFromName(name));
   return { label, unit: resolvedUnit, help: text || (symbol ? pretty : ""), name };
 }
 
@@ -54,7 +59,7 @@ export function fmt(x, digits = 6) {
   if (typeof x !== "number") return String(x);
   if (x === 0) return "0";
   const ax = Math.abs(x);
-  if (ax >= 1e6 || ax < 1e-3) return x.toExponential(Math.max(1, digits - 3)).replace("e+", "e");
+  if (ax >= 1e6 || ax < 1e-3) return x.toExponential(Math.max(1, digits - 3)).replace(/\.?0+e/, "e").replace("e+", "e");
   return String(Number(x.toPrecision(digits)));
 }
 

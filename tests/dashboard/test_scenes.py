@@ -58,14 +58,41 @@ def test_moon_sphere_has_the_lunar_radius_and_a_grid(lunar):
     assert np.allclose(axes[:, 1] / np.linalg.norm(axes[:, 1], axis=1, keepdims=True), np.eye(3), atol=1e-6)
 
 
-def test_trail_is_downsampled_and_follows_the_rotating_positions(lunar):
+def test_trail_draws_whole_revolutions_within_the_budget(lunar):
     result, payload = lunar
     seg = created(payload, "/rotating_frame/trail")["props"]["points"].reshape(-1, 2, 3)
-    assert len(seg) == scenes.MAX_TRAIL_POINTS - 1 < len(result["t_s"])
     r = np.asarray(result["r_rotating_km"]) / 1000.0
-    assert np.allclose(seg[0, 0], r[0], atol=1e-5) and np.allclose(seg[-1, 1], r[-1], atol=1e-5)
-    assert np.allclose(seg[1:, 0], seg[:-1, 1])  # a connected polyline
-    assert np.allclose(np.linalg.norm(seg[:, 0], axis=1), np.linalg.norm(r[0]), rtol=1e-6)
+    revs = scenes.revolution_ranges(r[:, 2])
+    assert 20 < len(revs) < 30  # about 24.5 revolutions in 2 days
+    assert len(seg) <= scenes.MAX_TRAIL_POINTS
+    assert np.allclose(seg[0, 0], r[0], atol=1e-5) and np.allclose(seg[-1, 1], r[-1], atol=1e-5)  # first and last kept
+    assert np.allclose(np.linalg.norm(seg, axis=2), np.linalg.norm(r[0]), rtol=1e-6)  # on the circular orbit
+    legend = created(payload, "/legend")["props"]["text"]
+    drawn = int(legend.split(" of ")[0])
+    assert f"of {len(revs)} revolutions" in legend and 1 < drawn < len(revs)
+
+
+@pytest.mark.parametrize("per_rev,tol", [(12, 2e-4), (4, 2e-2)])
+def test_hermite_path_follows_a_circle_between_sparse_samples(per_rev, tol):
+    w = 2 * math.pi / per_rev  # rad per sample
+    t = np.arange(per_rev + 1, dtype=float)
+    r = np.stack([np.cos(w * t), np.sin(w * t), 0 * t], axis=1)
+    v = np.stack([-w * np.sin(w * t), w * np.cos(w * t), 0 * t], axis=1)
+    pts, times = scenes.hermite_path(t, r, v, 16)
+    assert len(pts) == 16 * per_rev + 1 and np.allclose(pts[::16], r)
+    assert np.abs(np.linalg.norm(pts, axis=1) - 1.0).max() < tol
+    phase_error = np.angle(np.exp(1j * (np.arctan2(pts[:, 1], pts[:, 0]) - w * times)))
+    assert np.abs(phase_error).max() < 3 * tol
+
+
+def test_revolution_ranges_split_at_ascending_nodes():
+    th = np.linspace(0.0, 2 * math.pi * 3.5, 701) - 0.1  # starts just south of the node
+    ranges = scenes.revolution_ranges(np.sin(th))
+    assert len(ranges) == 5  # partial, 3 whole revolutions, partial
+    assert ranges[0][0] == 0 and ranges[-1][1] == 700
+    for (a, b), (c, d) in zip(ranges[:-1], ranges[1:]):
+        assert b == c and np.sin(th[c - 1]) < 0 <= np.sin(th[c])
+    assert scenes.revolution_ranges(np.ones(10)) == [(0, 9)]
 
 
 def test_trail_colour_runs_from_zero_to_the_peak_thrust(lunar):
@@ -108,14 +135,18 @@ def test_playback_moves_the_spacecraft_and_the_sun(lunar):
     assert np.allclose(sun[0, 1] / np.linalg.norm(sun[0, 1]), result["sun_dir_rotating"][0], atol=1e-6)
     labels = [m["updates"]["text"] for _, m in updates(payload, "/spacecraft/time", "SceneNodeUpdateMessage") if "text" in m["updates"]]
     assert labels[-1].startswith("t = 2.000 d")
+    tail = [m["updates"]["points"] for _, m in updates(payload, "/current_revolution", "SceneNodeUpdateMessage")]
+    assert len(tail) >= scenes.ANIMATION_FRAMES - 1
+    assert np.allclose(tail[-1].reshape(-1, 2, 3)[-1, 1], moves[-1][1]["position"], atol=1e-5)  # ends at the spacecraft
 
 
 def test_unpowered_result_is_coloured_by_time():
     payload = decode(scenes.scene_recording(lunar_result(n=500, thrust=False)))
     seg = created(payload, "/rotating_frame/trail")["props"]["points"].reshape(-1, 2, 3)
-    assert len(seg) == 499
+    # 20 samples per revolution: every revolution drawn, each interval split in ceil(64 / 20) = 4
+    assert len(seg) == 499 * 4
     legend = created(payload, "/legend")["props"]["text"]
-    assert "time" in legend and "no thrust" in legend
+    assert "colour: time 0 … 2.00 d" in legend and "all 25 revolutions" in legend
     with pytest.raises(KeyError):
         created(payload, "/rotating_frame/thrust_vectors")
 

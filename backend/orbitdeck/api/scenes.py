@@ -7,9 +7,11 @@ Python session (issue 6 §4).
 
 Lunar results (kinds ``propagate`` and ``control``) are drawn in megametres (1 unit = 1000 km)
 in the mean selenographic (rotating) frame: the Moon (R = 1737.4 km) with a 30° latitude /
-longitude grid and the selenographic axes, the orbit trail coloured by thrust magnitude,
-thrust vectors along the path, Earth and Sun directions and an animated spacecraft marker
-whose label gives mission time. The inertial-frame trail is recorded too (hidden; toggle
+longitude grid and the selenographic axes, the orbit trail coloured by thrust magnitude (or
+time), thrust vectors along the path, Earth and Sun directions and an animated spacecraft
+marker with its current revolution and a label giving mission time. Long runs draw an evenly
+spaced subset of whole revolutions (split at ascending nodes), each smoothed between output
+samples by cubic Hermite interpolation on position and velocity, within ~3000 points. The inertial-frame trail is recorded too (hidden; toggle
 it in the viewer's scene tree). Formation results are drawn in the Clohessy-Wiltshire frame
 (x radial, y along-track, z cross-track; Arnot & McInnes), scaled so the relative orbit
 spans a few units, with the grid cell size stated in metres.
@@ -27,6 +29,7 @@ MOON_RADIUS_KM = 1737.4
 KM_PER_UNIT = 1000.0  # lunar scenes are drawn in megametres
 MAX_TRAIL_POINTS = 3000
 MAX_ARROWS = 120
+POINTS_PER_REVOLUTION = 64  # drawn points per revolution of a lunar trail
 ANIMATION_FRAMES = 240
 FRAME_SECONDS = 0.1  # 240 frames -> a 24 s loop in the viewer
 
@@ -156,7 +159,7 @@ def _add_moon(scene) -> None:
     scene.add_line_segments(
         "/moon/grid", np.concatenate(lines), colors=(90, 90, 96), thickness=1.0, thickness_units="screen"
     )
-    axis_len = 1.6 * radius
+    axis_len = 1.45 * radius
     scene.add_arrows(
         "/moon/selenographic_axes",
         np.array([[[0, 0, 0], [axis_len, 0, 0]], [[0, 0, 0], [0, axis_len, 0]], [[0, 0, 0], [0, 0, axis_len]]]),
@@ -165,63 +168,125 @@ def _add_moon(scene) -> None:
         head_radius=0.04,
         head_length=0.1,
     )
-    scene.add_label("/moon/label_x", "X (prime meridian)", position=(axis_len * 1.05, 0, 0))
-    scene.add_label("/moon/label_y", "Y (90° E)", position=(0, axis_len * 1.05, 0))
-    scene.add_label("/moon/label_z", "Z (north pole)", position=(0, 0, axis_len * 1.05))
+    scene.add_label("/moon/label_x", "+X (0° E)", position=(axis_len * 1.05, 0, 0))
+    scene.add_label("/moon/label_y", "+Y (90° E)", position=(0, axis_len * 1.05, 0))
+    scene.add_label("/moon/label_z", "+Z (north pole)", position=(0, 0, axis_len * 1.05))
+
+
+def revolution_ranges(z: np.ndarray) -> list[tuple[int, int]]:
+    """Sample index ranges [i0, i1] of whole revolutions, split at ascending crossings of z = 0."""
+    starts = np.nonzero((z[:-1] < 0.0) & (z[1:] >= 0.0))[0] + 1
+    if len(starts) < 2:
+        return [(0, len(z) - 1)]
+    edges = [0, *starts.tolist(), len(z) - 1]
+    return [(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def hermite_path(t: np.ndarray, r: np.ndarray, v: np.ndarray | None, sub: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points between samples by cubic Hermite interpolation on position and velocity, ``sub`` per interval.
+
+    The output sampling of a long run can be a quarter revolution; positions and velocities at
+    both ends of an interval give a curve with the orbit's own curvature (a display device only).
+    """
+    if sub <= 1 or v is None or len(t) < 2:
+        return r, t
+    s = (np.arange(sub) / sub)[None, :, None]
+    dt = np.diff(t)[:, None, None]
+    p0, p1, v0, v1 = r[:-1, None], r[1:, None], v[:-1, None] * dt, v[1:, None] * dt
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    pts = (h00 * p0 + h10 * v0 + h01 * p1 + h11 * v1).reshape(-1, 3)
+    times = (t[:-1, None] + np.diff(t)[:, None] * s[..., 0]).ravel()
+    return np.vstack([pts, r[-1:]]), np.append(times, t[-1])
+
+
+def _trail_plan(t: np.ndarray, z: np.ndarray, budget: int = MAX_TRAIL_POINTS) -> tuple[list[tuple[int, int]], int, str]:
+    """Which revolutions to draw, with how many Hermite sub-steps per sample interval, and a caption.
+
+    Short runs draw every revolution; long ones an evenly spaced subset (first and last kept),
+    so the orbit plane's evolution shows without drawing hundreds of overlapping loops.
+    """
+    revs = revolution_ranges(z)
+    if len(revs) == 1:  # less than a revolution, or no node crossings
+        n = len(t)
+        if n > budget:
+            return [(0, n - 1)], 0, f"{budget} of {n} samples drawn"
+        return [(0, n - 1)], 1, "every sample drawn"
+    per_rev = float(np.median([b - a for a, b in revs]))
+    sub = int(min(16, max(1, math.ceil(POINTS_PER_REVOLUTION / per_rev))))
+    keep = max(1, int(budget // (per_rev * sub)))
+    if len(revs) > keep:
+        chosen = sorted({int(k) for k in np.linspace(0, len(revs) - 1, keep).round()})
+        caption = f"{len(chosen)} of {len(revs)} revolutions drawn (evenly spaced)"
+        revs = [revs[k] for k in chosen]
+    else:
+        caption = f"all {len(revs)} revolutions drawn"
+    return revs, sub, caption
+
+
+def _trail_segments(t, r, v, revs, sub):
+    """Line segments (and their times) of the chosen revolutions, each a separate polyline."""
+    segs, times = [], []
+    for a, b in revs:
+        if sub == 0:  # one long arc without crossings: plain downsampling
+            idx = downsample_indices(b - a + 1) + a
+            pts, ts = r[idx], t[idx]
+        else:
+            pts, ts = hermite_path(t[a : b + 1], r[a : b + 1], None if v is None else v[a : b + 1], sub)
+        segs.append(_segments(pts))
+        times.append(0.5 * (ts[:-1] + ts[1:]))
+    return np.concatenate(segs), np.concatenate(times)
 
 
 def _lunar_scene(server, result: dict) -> bytes:
-    t_s = np.asarray(result.get("t_s", []), dtype=float)
-    n = len(t_s)
+    t = np.asarray(result.get("t_s", []), dtype=float)
+    n = len(t)
     if n < 2:
         raise ValueError("result has fewer than two samples; nothing to draw")
-    idx = downsample_indices(n)
-    t = t_s[idx]
     scene = server.scene
     scene.set_up_direction("+z")
     _add_moon(scene)
 
     thrust = _array(result, "thrust_N", n)
-    thrust = None if thrust is None else thrust[idx]
     u_rtn = _array(result, "u_rtn_kms2", n)
     u_rot = _array(result, "u_rotating_kms2", n)
-
     frames = {}
     for frame in ("rotating", "inertial"):
         r = _array(result, f"r_{frame}_km", n)
         v = _array(result, f"v_{frame}_kms", n)
         if r is None:
             continue
-        r = r[idx]
-        v = v[idx] if v is not None else None
         if frame == "rotating" and u_rot is not None:
-            u = u_rot[idx]
+            u = u_rot
         elif u_rtn is not None and v is not None:
-            u = _rtn_to_frame(u_rtn[idx], r, v)
+            u = _rtn_to_frame(u_rtn, r, v)
         else:
             u = None
-        frames[frame] = (r / KM_PER_UNIT, u)
+        frames[frame] = (r / KM_PER_UNIT, None if v is None else v / KM_PER_UNIT, u)
     shown = "rotating" if "rotating" in frames else "inertial"
+    revs, sub, caption = _trail_plan(t, frames[shown][0][:, 2])
 
-    if thrust is not None and thrust.max(initial=0.0) > 0.0:
-        point_colors = colormap(thrust, 0.0, float(thrust.max()))
-        legend = f"trail colour: thrust 0 … {thrust.max():.4g} N (viridis)"
+    powered = thrust is not None and thrust.max(initial=0.0) > 0.0
+    if powered:
+        color_of = lambda ts: colormap(np.interp(ts, t, thrust), 0.0, float(thrust.max()))  # noqa: E731
+        legend = f"{caption}; colour: thrust 0 … {thrust.max():.4g} N"
     else:
-        point_colors = colormap(t, float(t[0]), float(t[-1]))
-        legend = f"trail colour: time 0 … {t[-1] / 86400.0:.2f} d (viridis); no thrust"
+        color_of = lambda ts: colormap(ts, float(t[0]), float(t[-1]))  # noqa: E731
+        legend = f"{caption}; colour: time 0 … {(t[-1] - t[0]) / 86400.0:.2f} d"
 
     radius_max = 0.0
-    for frame, (r, u) in frames.items():
+    for frame, (r, v, u) in frames.items():
         root = f"/{frame}_frame"
         scene.add_frame(root, show_axes=False, visible=frame == shown)
+        segs, seg_t = _trail_segments(t, r, v, revs, sub)
+        col = color_of(seg_t)
         scene.add_line_segments(
-            f"{root}/trail", _segments(r), colors=_segment_colors(point_colors), thickness=2.0,
-            thickness_units="screen",
+            f"{root}/trail", segs, colors=np.stack([col, col], axis=1), thickness=1.5, thickness_units="screen"
         )
         radius_max = max(radius_max, float(np.linalg.norm(r, axis=1).max()))
         if u is not None:
+            in_revs = np.concatenate([np.arange(a, b + 1) for a, b in revs])
             mag = np.linalg.norm(u, axis=1)
-            sel = _arrow_indices(mag, MAX_ARROWS)
+            sel = in_revs[_arrow_indices(mag[in_revs], MAX_ARROWS)]
             if len(sel):
                 length = 0.25 * mag[sel] / mag.max()
                 tips = r[sel] + u[sel] / mag[sel, None] * length[:, None]
@@ -229,33 +294,37 @@ def _lunar_scene(server, result: dict) -> bytes:
                     f"{root}/thrust_vectors", np.stack([r[sel], tips], axis=1), colors=(230, 120, 20),
                     shaft_radius=0.006, head_radius=0.018, head_length=0.04,
                 )
-    scene.add_label("/legend", legend, position=(0, 0, -1.9 * MOON_RADIUS_KM / KM_PER_UNIT))
+    scene.add_label(
+        "/legend", f"{legend}; red = current revolution", position=(0, 0, -1.75 * MOON_RADIUS_KM / KM_PER_UNIT)
+    )
 
-    earth = _array(result, "earth_dir_rotating", n)
-    sun = _array(result, "sun_dir_rotating", n)
     body_arrows = {}
     if shown == "rotating":
-        for name, dirs, color, length in (("earth", earth, (40, 120, 255), 2.6), ("sun", sun, (255, 190, 0), 3.0)):
-            if dirs is None:
+        for name, key, color, length in (("earth", "earth_dir_rotating", (40, 120, 255), 3.4), ("sun", "sun_dir_rotating", (255, 190, 0), 3.0)):
+            d = _array(result, key, n)
+            if d is None:
                 continue
-            d = dirs[idx]
             tip = d[0] * length
             arrow = scene.add_arrows(
                 f"/{name}_direction", np.array([[[0.0, 0.0, 0.0], tip]]), colors=color,
                 shaft_radius=0.02, head_radius=0.06, head_length=0.15,
             )
-            label = scene.add_label(f"/{name}_label", name.capitalize(), position=tuple(tip * 1.05))
+            label = scene.add_label(f"/{name}_label", f"{name.capitalize()} direction", position=tuple(tip * 1.04))
             body_arrows[name] = (arrow, label, d, length)
 
-    camera_distance = max(2.2 * radius_max, 4.0)
-    server.initial_camera.position = (camera_distance * 0.75, -camera_distance * 0.75, camera_distance * 0.5)
+    camera_distance = max(2.2 * radius_max, 4.5)
+    server.initial_camera.position = (camera_distance * 0.8, -camera_distance * 0.7, camera_distance * 0.45)
     server.initial_camera.look_at = (0.0, 0.0, 0.0)
     server.initial_camera.far = 50.0 * camera_distance
 
-    r_anim, u_anim = frames[shown]
+    r_anim, v_anim, u_anim = frames[shown]
+    per_rev = int(np.median([b - a for a, b in revolution_ranges(r_anim[:, 2])])) if len(revs) > 1 else n
     serializer = server.get_scene_serializer()
-    marker = scene.add_icosphere("/spacecraft", radius=0.03, color=(255, 255, 255), position=tuple(r_anim[0]))
+    marker = scene.add_icosphere("/spacecraft", radius=0.035, color=(235, 40, 80), position=tuple(r_anim[0]))
     time_label = scene.add_label("/spacecraft/time", _format_days(t[0]), position=(0.05, 0.0, 0.05))
+    tail = scene.add_line_segments(
+        "/current_revolution", _segments(r_anim[:2]), colors=(235, 40, 80), thickness=3.0, thickness_units="screen"
+    )
     thrust_arrow = None
     if u_anim is not None:
         thrust_arrow = scene.add_arrows(
@@ -263,19 +332,23 @@ def _lunar_scene(server, result: dict) -> bytes:
             shaft_radius=0.01, head_radius=0.03, head_length=0.06,
         )
     u_max = float(np.linalg.norm(u_anim, axis=1).max()) if u_anim is not None else 0.0
-    for k in downsample_indices(len(t), ANIMATION_FRAMES):
+    for k in downsample_indices(n, ANIMATION_FRAMES):
         marker.position = tuple(r_anim[k])
-        text = _format_days(t[k])
+        text = _format_days(t[k] - t[0])
         if thrust is not None:
             text += f"   |F| = {thrust[k]:.4f} N"
         time_label.text = text
+        a = max(0, k - per_rev)
+        if k > a:
+            pts, _ = hermite_path(t[a : k + 1], r_anim[a : k + 1], None if v_anim is None else v_anim[a : k + 1], max(sub, 1))
+            tail.points = _segments(pts).astype(np.float32)
         if thrust_arrow is not None and u_max > 0.0:
             tip = r_anim[k] + u_anim[k] / u_max * 0.4
             thrust_arrow.points = np.array([[r_anim[k], tip]], dtype=np.float32)
         for arrow, label, d, length in body_arrows.values():
             tip = d[k] * length
             arrow.points = np.array([[[0.0, 0.0, 0.0], tip]], dtype=np.float32)
-            label.position = tuple(tip * 1.05)
+            label.position = tuple(tip * 1.04)
         serializer.insert_sleep(FRAME_SECONDS)
     return serializer.serialize()
 
