@@ -41,7 +41,7 @@ def parse_spec(data: Any):
     try:
         return _ADAPTER.validate_python(data)
     except ValidationError as exc:
-        raise spec_error_from_validation(exc, discriminators=tuple(SPEC_MODELS)) from None
+        raise spec_error_from_validation(exc, discriminators=tuple(SPEC_MODELS), model=SPEC_MODELS[kind]) from None
 
 
 def spec_json_schema() -> dict:

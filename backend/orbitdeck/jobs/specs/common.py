@@ -39,12 +39,58 @@ def _loc_string(loc: tuple) -> str:
     return "".join(parts)
 
 
-def spec_error_from_validation(exc: ValidationError, discriminators: tuple[str, ...] = ()) -> SpecError:
+_RANGE_ERRORS = ("greater_than", "greater_than_equal", "less_than", "less_than_equal")
+
+
+def _field_info(model: type | None, loc: tuple):
+    """The pydantic FieldInfo at ``loc`` below ``model`` (through nested models and Optional)."""
+    import typing
+
+    info = None
+    for part in loc:
+        if model is None or not isinstance(part, str) or not hasattr(model, "model_fields"):
+            return None
+        info = model.model_fields.get(part)
+        if info is None:
+            return None
+        model = None
+        for cand in (info.annotation, *typing.get_args(info.annotation)):
+            if isinstance(cand, type) and hasattr(cand, "model_fields"):
+                model = cand
+                break
+    return info
+
+
+def allowed_range(model: type | None, loc: tuple) -> str | None:
+    """'allowed 0 <= value < 1' from the field's ge/gt/le/lt constraints, if it has any."""
+    info = _field_info(model, loc)
+    if info is None:
+        return None
+    lo = hi = ""
+    for c in info.metadata:
+        for attr, sym, side in (("ge", "<=", "lo"), ("gt", "<", "lo"), ("le", "<=", "hi"), ("lt", "<", "hi")):
+            v = getattr(c, attr, None)
+            if v is not None:
+                if side == "lo":
+                    lo = f"{v:g} {sym} "
+                else:
+                    hi = f" {sym} {v:g}"
+    if not lo and not hi:
+        return None
+    return f"allowed {lo}{loc[-1]}{hi}"
+
+
+def spec_error_from_validation(exc: ValidationError, discriminators: tuple[str, ...] = (),
+                               model: type | None = None) -> SpecError:
     """Turn pydantic's errors into ours: dotted field path, the offending value, a message with the allowed range."""
     out = []
     for err in exc.errors(include_url=False):
         loc = tuple(p for p in err["loc"] if p not in discriminators)
         msg = err["msg"]
+        if err["type"] in _RANGE_ERRORS:
+            rng = allowed_range(model, loc)
+            if rng:
+                msg = f"{msg}; {rng}"
         ctx = err.get("ctx") or {}
         if err["type"] == "extra_forbidden":
             msg = "unknown field (not part of the spec; check the spelling)"
