@@ -328,18 +328,21 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
                 rows = (1,) if "equator" in seg.reason else (0,) if "pole" in seg.reason else (0, 1)
             problem = ControllerBPlane(cp, tau, settings.residual_rel, settings.residual_abs_kms2,
                                        settings.plane_tol_rad, seg.t1_s, rows=rows)
-            # continuation from the full-state solution: from λ(t0) = 0 Newton can stall on long arcs
-            full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
-            pre = solve_arc(full, m, t, seg.t1_s, x, t_out[:0], settings.solver, settings.max_iterations,
-                            settings.rtol, atol_vector(settings, cp))
-            if pre.converged:
-                problem.guess_from_full_state(pre)
         else:
             problem = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
         last = seg.t1_s >= t_end - 1e-9
         sel = (t_out >= t) & ((t_out <= seg.t1_s) if last else (t_out < seg.t1_s))
         sol = solve_arc(problem, m, t, seg.t1_s, x, t_out[sel], settings.solver, settings.max_iterations,
                         settings.rtol, atol_vector(settings, cp))
+        if not sol.converged and isinstance(problem, ControllerBPlane):
+            # continuation from the full-state solution: from λ(t0) = 0 Newton can stall on long arcs
+            full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
+            pre = solve_arc(full, m, t, seg.t1_s, x, t_out[:0], settings.solver, settings.max_iterations,
+                            settings.rtol, atol_vector(settings, cp))
+            if pre.converged:
+                problem.guess_from_full_state(pre)
+                sol = solve_arc(problem, m, t, seg.t1_s, x, t_out[sel], settings.solver, settings.max_iterations,
+                                settings.rtol, atol_vector(settings, cp))
         run = sol.run
         y_seg = run.y_out.copy()
         y_seg[:, 12] += dv_total

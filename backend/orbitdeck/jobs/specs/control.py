@@ -45,11 +45,13 @@ class Weights(StrictModel):
 class Terminal(StrictModel):
     """Controller B's terminal conditions (thesis §4.5)."""
 
-    target: Literal["full-state", "plane"] = Field(
+    target: Literal["full-state", "plane", "controllable"] = Field(
         "full-state",
         description=(
             "full-state = the thesis' x(tf) given: the uncontrolled state at tf with i and Ω replaced by the "
-            "polar Sun-synchronous values; plane = only the orbit plane (i, Ω) is prescribed"
+            "polar Sun-synchronous values; plane = only the orbit plane (i, Ω) is prescribed; controllable = only "
+            "the element out-of-plane thrust can move in that window (inclination at equator crossings, node at "
+            "pole crossings)"
         ),
     )
     position_tol_km: float = Field(1e-5, gt=0.0, le=10.0, description="full-state: allowed |Δr(tf)| [km]")
