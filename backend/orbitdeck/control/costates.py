@@ -35,12 +35,12 @@ from orbitdeck.control.cost import (
     optimal_control,
     state_cost_and_gradient,
 )
-from orbitdeck.physics.dynamics import (  # _bodies: the force model's Earth/Sun interpolation
+from orbitdeck.physics.dynamics import (
     PF_MU_EARTH,
     PF_MU_SUN,
     PI_EARTH,
     PI_SUN,
-    _bodies,
+    third_body_positions,
     acceleration_partials,
     natural_acceleration,
 )
@@ -82,7 +82,7 @@ def point_mass_partials(t, r, m, cp, Ar):
     Ar[0, 0] += wm * wm
     Ar[1, 1] += wm * wm
     if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
-        ex, ey, ez, sx, sy, sz = _bodies(t, m)
+        ex, ey, ez, sx, sy, sz = third_body_positions(t, m)
         if pi[PI_EARTH] != 0:
             _add_tidal_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
         if pi[PI_SUN] != 0:

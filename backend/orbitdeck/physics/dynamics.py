@@ -123,8 +123,9 @@ def frame_rate(t, m, w, wdot):
 
 
 @nb.njit(cache=True, inline="always")
-def _bodies(t, m):
-    """Moon→Earth and Moon→Sun (rotating frame, km) interpolated from the table."""
+def third_body_positions(t, m):
+    """Moon→Earth and Moon→Sun (rotating frame, km) interpolated from the table, for compiled code:
+    returns (ex, ey, ez, sx, sy, sz)."""
     pf, eph = m[0], m[3]
     i0, w = _lagrange_weights(t, pf[PF_T_FIRST], pf[PF_DT_TABLE], eph.shape[0])
     ex = ey = ez = sx = sy = sz = 0.0
@@ -154,7 +155,7 @@ def _natural(t, r, v, m, out):
     pf, pi, grav = m[0], m[1], m[2]
     gravity_acceleration(r, grav, pi[PI_NMAX], pi[PI_MMAX], pf[PF_MU], pf[PF_R], out)
     if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
-        ex, ey, ez, sx, sy, sz = _bodies(t, m)
+        ex, ey, ez, sx, sy, sz = third_body_positions(t, m)
         if pi[PI_EARTH] != 0:
             _third_body(r, ex, ey, ez, pf[PF_MU_EARTH], out)
         if pi[PI_SUN] != 0:
@@ -168,7 +169,7 @@ def _with_partials(t, r, v, m, out, Ar, Av):
     pf, pi, grav = m[0], m[1], m[2]
     gravity_acceleration_gradient(r, grav, pi[PI_NMAX], pi[PI_MMAX], pf[PF_MU], pf[PF_R], out, Ar)
     if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
-        ex, ey, ez, sx, sy, sz = _bodies(t, m)
+        ex, ey, ez, sx, sy, sz = third_body_positions(t, m)
         if pi[PI_EARTH] != 0:
             _third_body(r, ex, ey, ez, pf[PF_MU_EARTH], out)
             _third_body_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
@@ -219,6 +220,9 @@ def state_rhs(t, y, m, out):
     out[1] = y[4]
     out[2] = y[5]
     _natural(t, y[0:3], y[3:6], m, out[3:6])
+
+
+_bodies = third_body_positions  # former private name, kept for existing callers
 
 
 def omega_rotating(t, m):
@@ -350,5 +354,5 @@ def jacobi_integral(y, m) -> np.ndarray:
 
 __all__ = [
     "ForceModel", "build_force_model", "natural_acceleration", "acceleration_partials", "state_rhs",
-    "frame_rate", "omega_rotating", "jacobi_integral", "MODEL_TYPE", "MOON_RADIUS_KM",
+    "frame_rate", "omega_rotating", "jacobi_integral", "third_body_positions", "MODEL_TYPE", "MOON_RADIUS_KM",
 ]

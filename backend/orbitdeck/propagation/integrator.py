@@ -314,7 +314,11 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
             t, y, h)
 
 
-@nb.njit(cache=True)
+DOP853_RESULT_TYPE = types.Tuple((mat, i8, vec, ivec, mat, i8, i8, i8, i8, f8, vec))
+
+
+@nb.njit(DOP853_RESULT_TYPE(RhsType, EventType, MODEL_TYPE, f8, vec, f8, vec, f8, vec, f8, i8, ivec, ivec, i8),
+         cache=True)
 def dop853(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, ev_terminal, ev_direction, max_steps):
     """Integrate y' = rhs(t, y) from t0 to t_end (forward).
 
