@@ -21,7 +21,7 @@ export const QUANTITIES = {
   periapsis_alt_km: { label: "periapsis altitude [km]", get: (r) => r.periapsis_alt_km },
   raan_rotating_deg: { label: "Ω_R rotating node [deg]", get: (r) => r.raan_rotating_deg },
   thrust_N: { label: "|F| thrust [N]", get: (r) => r.thrust_N },
-  dv_cumulative_ms: { label: "cumulative Δv [m/s]", get: (r) => { const a = r.u_rotating_kms2 || r.u_rtn_kms2; return a ? cumulativeDv(r.t_s, a) : undefined; } },
+  dv_cumulative_ms: { label: "cumulative Δv [m/s]", get: (r) => { if (r.dv_cumulative_ms) return r.dv_cumulative_ms; const a = r.u_rotating_kms2 || r.u_rtn_kms2; return a ? cumulativeDv(r.t_s, a) : undefined; } },
   r_rel_m: { label: "|r_rel| [m]", get: (r) => r.r_rel_m?.map(norm) },
   a_mag_ms2: { label: "|a| commanded [m/s²]", get: (r) => r.a_mag_ms2 },
 };

@@ -20,7 +20,7 @@ export const BASE_LAYOUT = {
   paper_bgcolor: "#ffffff", plot_bgcolor: "#ffffff",
   margin: { l: 70, r: 18, t: 30, b: 44 },
   hovermode: "x unified",
-  legend: { orientation: "h", x: 0, y: 1.08, font: { size: 10 } },
+  legend: { orientation: "h", x: 0, y: 1, yanchor: "bottom", font: { size: 10 } },
 };
 const AXIS = { gridcolor: "#e3e8ee", zerolinecolor: "#c5ced8", linecolor: "#9aa7b4", showline: true, ticks: "outside", ticklen: 3 };
 export const PLOT_CONFIG = { responsive: true, displaylogo: false, modeBarButtonsToRemove: ["lasso2d", "select2d"], toImageButtonOptions: { format: "svg" } };
@@ -44,20 +44,29 @@ export function mergedModes(modes) {
   return out;
 }
 
-/** Filled traces drawing the controller-mode bands behind a history (one trace per mode). */
-function bandTraces(modes, tscale, xaxis, yaxis, lo, hi, showlegend) {
-  const byMode = new Map();
+/**
+ * The controller-mode bands behind a history: one single-row heatmap whose bricks are the mode
+ * intervals (exact edges). Drawn as an image, so thousands of switches cost no more than a few.
+ */
+function bandTraces(modes, tscale, xaxis, yaxis, lo, hi) {
+  const names = [...new Set(modes.map((m) => m.mode))];
+  const x = [], z = [], text = [];
+  let last = null;
   for (const m of modes) {
-    if (!byMode.has(m.mode)) byMode.set(m.mode, { x: [], y: [] });
-    const b = byMode.get(m.mode);
-    const a = m.t0_s * tscale, z = m.t1_s * tscale;
-    b.x.push(a, a, z, z, a, null);
-    b.y.push(lo, hi, hi, lo, lo, null);
+    const a = m.t0_s * tscale, b = m.t1_s * tscale;
+    if (last === null || Math.abs(a - last) > 1e-12 * Math.max(1, Math.abs(a))) {  // a gap: an empty brick
+      if (last !== null) { z.push(null); text.push(""); }
+      x.push(a);
+    }
+    x.push(b); z.push(names.indexOf(m.mode)); text.push(m.mode);
+    last = b;
   }
-  return [...byMode].map(([mode, b]) => ({
-    type: "scatter", mode: "lines", x: b.x, y: b.y, fill: "toself", fillcolor: modeColor(mode), line: { width: 0 },
-    name: `mode ${mode}`, legendgroup: `mode-${mode}`, showlegend, hoverinfo: "skip", xaxis, yaxis,
-  }));
+  const k = names.length;
+  const colorscale = names.flatMap((n, j) => [[j / k, modeColor(n)], [(j + 1) / k, modeColor(n)]]);
+  return [{
+    type: "heatmap", x, y: [lo, hi], z: [z], text: [text], zmin: -0.5, zmax: k - 0.5, colorscale, showscale: false,
+    hoverinfo: "skip", xaxis, yaxis, name: "controller mode", showlegend: false, zsmooth: false,
+  }];
 }
 
 function finiteRange(values) {
@@ -77,8 +86,9 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
   const data = [];
   const layout = {
     ...BASE_LAYOUT, grid: { rows, columns, pattern: "independent", roworder: "top to bottom", ygap: 0.3, xgap: 0.2 },
-    height: height || Math.max(240, 170 * rows + 60), showlegend: Boolean(modes?.length) || panels.some((p) => p.traces?.length > 1),
+    height: height || Math.max(240, 170 * rows + 60), showlegend: panels.some((p) => p.traces?.length > 1),
   };
+  if (layout.showlegend) layout.margin = { ...BASE_LAYOUT.margin, t: 40 };
   const x = t.map((v) => v * tAxis.scale);
   panels.forEach((panel, k) => {
     const n = k + 1;
@@ -86,7 +96,7 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
     const traces = panel.traces || [{ y: panel.y, name: panel.title }];
     const allY = traces.flatMap((tr) => tr.y);
     const range = panel.range || finiteRange(allY);
-    if (modes?.length) data.push(...bandTraces(modes, tAxis.scale, xa, ya, range[0], range[1], k === 0));
+    if (modes?.length) data.push(...bandTraces(modes, tAxis.scale, xa, ya, range[0], range[1]));
     traces.forEach((tr, j) => data.push({
       type: "scatter", mode: "lines", x, y: tr.y, name: tr.name, xaxis: xa, yaxis: ya,
       line: { width: 1.3, color: tr.color || COLORS[(panels.length > 1 && traces.length === 1 ? k : j) % COLORS.length] },
@@ -173,29 +183,33 @@ function lunarFigures(r) {
     });
   }
   if (r.costates) {
-    const names = r.costate_names || ["λ₁", "λ₂", "λ₃", "λ₄", "λ₅", "λ₆"];
-    const unit = unitOf(r, "costates", "–");
-    const units = Array.isArray(unit) ? unit : names.map(() => unit);
+    const { names, units } = costateLabels(r);
     figs.push({
-      id: "costates", nav: "Costates", title: "Costates",
+      id: "costates", nav: "Costates", title: "Costates (rotating-frame components)",
       build: () => historyGrid(t, tAxis, names.map((n, k) => ({ y: column(r.costates, k), title: `${n} [${units[k]}]` })), { columns: 2, modes }),
     });
   }
   const accel = r.u_rotating_kms2 || r.u_rtn_kms2;
   if (accel) {
     figs.push({
-      id: "dv", nav: "Δv & propellant", title: "Δv and propellant", note: "cumulative curves integrated from the plotted samples; dashed: the job's reported totals",
+      id: "dv", nav: "Δv & propellant", title: "Δv and propellant",
+      note: r.dv_cumulative_ms ? "cumulative Δv integrated with the trajectory; dashed: the job's reported totals" : "cumulative curves integrated from the plotted samples; dashed: the job's reported totals",
       build: () => {
-        const dv = cumulativeDv(t, accel);
+        const dv = r.dv_cumulative_ms || cumulativeDv(t, accel);
         const mass = findInSpec(r.spec, "spacecraft_mass_kg"), isp = findInSpec(r.spec, "isp_s");
-        const panels = [{ title: "Δv [m/s]", traces: [{ y: dv, name: "Δv cumulative" }] }];
-        if (mass && isp) panels.push({ title: "propellant [kg]", traces: [{ y: dv.map((d) => mass * (1 - Math.exp(-d / (isp * G0)))), name: "propellant used", color: COLORS[3] }] });
+        const reportedDv = typeof r.dv_ms === "number" ? r.dv_ms : null;
+        const reportedProp = typeof r.propellant_kg === "number" ? r.propellant_kg : null;
+        const panels = [{ title: "Δv [m/s]", range: finiteRange([...dv, reportedDv]), traces: [{ y: dv, name: "Δv cumulative" }] }];
+        if (mass && isp) {
+          const prop = dv.map((d) => (d === null ? null : mass * (1 - Math.exp(-d / (isp * G0)))));
+          panels.push({ title: "propellant [kg]", range: finiteRange([...prop, reportedProp]), traces: [{ y: prop, name: "propellant used (rocket equation)", color: COLORS[3] }] });
+        }
         const fig = historyGrid(t, tAxis, panels, { modes });
         const x = [t[0] * tAxis.scale, t[t.length - 1] * tAxis.scale];
-        if (typeof r.dv_ms === "number") fig.data.push({ type: "scatter", mode: "lines", x, y: [r.dv_ms, r.dv_ms], name: `reported Δv ${fmt(r.dv_ms, 5)} m/s`, line: { dash: "dash", color: "#333", width: 1 }, xaxis: "x", yaxis: "y" });
-        if (typeof r.propellant_kg === "number" && panels.length > 1) fig.data.push({ type: "scatter", mode: "lines", x, y: [r.propellant_kg, r.propellant_kg], name: `reported propellant ${fmt(r.propellant_kg, 5)} kg`, line: { dash: "dash", color: "#333", width: 1 }, xaxis: "x2", yaxis: "y2" });
-        for (const ax of ["yaxis", "yaxis2"]) if (fig.layout[ax]) fig.layout[ax].autorange = true, delete fig.layout[ax].range;
+        if (reportedDv !== null) fig.data.push({ type: "scatter", mode: "lines", x, y: [reportedDv, reportedDv], name: `reported Δv ${fmt(reportedDv, 5)} m/s`, line: { dash: "dash", color: "#333", width: 1 }, xaxis: "x", yaxis: "y" });
+        if (reportedProp !== null && panels.length > 1) fig.data.push({ type: "scatter", mode: "lines", x, y: [reportedProp, reportedProp], name: `reported propellant ${fmt(reportedProp, 5)} kg`, line: { dash: "dash", color: "#333", width: 1 }, xaxis: "x2", yaxis: "y2" });
         fig.layout.showlegend = true;
+        fig.layout.margin = { ...fig.layout.margin, t: 46 };
         return fig;
       },
     });
@@ -203,6 +217,14 @@ function lunarFigures(r) {
   if (modes.length) figs.push({ id: "modes", nav: "Mode timeline", title: "Controller mode timeline", build: () => modeTimeline(modes, tAxis) });
   if (r.arcs?.length) figs.push({ id: "arcs", nav: "Convergence", title: "Per-arc convergence of the shooting solver", build: () => arcFigure(r.arcs, tAxis) });
   return figs;
+}
+
+/** Names and units of the six costate columns: λ_r and λ_v components when the result says so. */
+export function costateLabels(r) {
+  const text = String(r.units?.costates || "");
+  const m = text.match(/λ_r \[([^\]]+)\].*λ_v \[([^\]]+)\]/);
+  if (m) return { names: ["λ_r,x", "λ_r,y", "λ_r,z", "λ_v,x", "λ_v,y", "λ_v,z"], units: [m[1], m[1], m[1], m[2], m[2], m[2]] };
+  return { names: ["λ₁", "λ₂", "λ₃", "λ₄", "λ₅", "λ₆"], units: Array(6).fill(text || "–") };
 }
 
 function modeTimeline(modes, tAxis) {

@@ -274,7 +274,7 @@ def test_sweep_overlaid_in_the_compare_view(editor):
     page.click("#sweep-run")
     page.wait_for_selector("#compare-plot[data-rendered=true]", state="attached", timeout=120_000)
     page.select_option("#compare-quantity", "periapsis_alt_km")
-    page.wait_for_function("() => document.getElementById('compare-plot').data.length === 3")
+    page.wait_for_function("() => document.getElementById('compare-plot')._fullLayout.yaxis.title.text === 'periapsis altitude [km]'")
     info = plot_info(page, "compare-plot")
     names = [t["name"] for t in info["traces"][:2]]
     assert names == ["duration_days = 1", "duration_days = 2"]
