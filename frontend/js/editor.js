@@ -253,8 +253,8 @@ function renderJobs(ids) {
       el("td", { class: "num", text: s ? `${fmt(100 * (s.progress || 0), 3)} %` : "—" }),
       el("td", { text: when(s?.created_at) }),
       el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 3)} s` }),
-      el("td", { class: "num", text: id }),
-      el("td", {},
+      el("td", { class: "num", text: id.slice(0, 12), title: id }),
+      el("td", { class: "actions" },
         s && ACTIVE.has(status) ? el("button", { type: "button", class: "small danger", text: "Cancel", onclick: async () => { await api.cancel(id).catch(() => {}); refreshJobs(); } }) : null,
         el("button", { type: "button", class: "small", text: "Edit spec", disabled: !s?.spec, onclick: () => s?.spec && loadSpec(s.spec, { source: `Spec of job ${id} loaded into the editor.` }) }),
         el("button", { type: "button", class: "small", text: "Remove", title: "Forget this job in this browser", onclick: () => { jobIds.remove(id); refreshJobs(); } })));
@@ -277,7 +277,7 @@ function renderCompareJobs(ids) {
       const box = el("input", { type: "checkbox", "aria-label": `overlay ${jobLabel(s, id)}`, "data-job": id });
       box.checked = state.compareSelection.has(id);
       box.addEventListener("change", () => { if (box.checked) state.compareSelection.add(id); else state.compareSelection.delete(id); });
-      return el("tr", {}, el("td", {}, box), el("td", { text: jobLabel(s, id) }), el("td", { text: s.kind }), el("td", { class: "num", text: id }));
+      return el("tr", {}, el("td", {}, box), el("td", { text: jobLabel(s, id) }), el("td", { text: s.kind }), el("td", { class: "num", text: id.slice(0, 12), title: id }));
     }))));
 }
 
@@ -317,7 +317,7 @@ async function compare() {
   qSel.value = qs.some((q) => q.key === wanted) ? wanted : qs[0]?.key;
   if (!qSel.value) { msg.textContent = "These results have no common history to overlay."; return; }
   $("compare-card").hidden = false;
-  $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId}, ${SCALARS[$("compare-scalar").value].label} vs ${paramLabel}` : ""}`;
+  $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId.slice(0, 12)}; right: ${SCALARS[$("compare-scalar").value].label} vs ${paramLabel}` : ""}`;
   await drawCompare($("compare-plot"), entries, qSel.value, { paramLabel, scalar: $("compare-scalar").value });
   $("compare-table").replaceChildren(scalarTable(entries));
   msg.textContent = `${entries.length} job${entries.length > 1 ? "s" : ""} overlaid.`;
@@ -334,7 +334,7 @@ function refreshSweepPaths() {
 async function refreshSweeps() {
   const sel = $("compare-sweep");
   const old = sel.value;
-  sel.replaceChildren(el("option", { value: "", text: "— selected jobs —" }), ...sweepIds.all().map((id) => el("option", { value: id, text: `sweep ${id}` })));
+  sel.replaceChildren(el("option", { value: "", text: "— selected jobs —" }), ...sweepIds.all().map((id) => el("option", { value: id, text: `sweep ${id.slice(0, 12)}` })));
   sel.value = old;
 }
 

@@ -29,10 +29,12 @@ export async function loadResult(container, fetchResult, { status } = {}) {
   const fetchMs = performance.now() - t0;
   recordTiming("resultFetchMs", fetchMs);
   let firstPlotMs = null;
+  const t1 = performance.now();
   await renderResult(container, result, {
     status,
     onFirst: (ms) => { firstPlotMs = ms; recordTiming("firstPlotMs", ms); recordTiming("firstPlotTotalMs", fetchMs + ms); },
   });
+  window.orbitdeck.allPlotsMs = performance.now() - t1;
   return { result, fetchMs, firstPlotMs };
 }
 
