@@ -105,3 +105,16 @@ def test_unscheduled_modes_and_initial_correction():
     assert segs[0].mode == "B" and segs[0].t1_s == 4320.0 and segs[0].reason == "initial correction"
     assert all(s.mode == "A-node" and s.t1_s - s.t0_s <= 600.0 + 1e-9 for s in segs[1:])
     assert segs[-1].t1_s == 8640.0
+
+
+def test_b_window_cut_by_the_run_end_keeps_its_window_horizon():
+    """A run that stops inside a B window: the segment stops at t_end, its two-point problem does not."""
+    period = 2 * pi * sqrt(A**3 / MU)
+    sched = Scheduler(_settings(), 0.0, 3 * period)
+    segs = _timeline(sched, 3 * period)
+    b = next(s for s in segs if s.mode == "B")
+    t_stop = 0.5 * (b.t0_s + b.t1_s)
+    cut = Scheduler(_settings(), 0.0, t_stop).next_segment(b.t0_s, _kepler_state(b.t0_s))
+    assert cut.mode == "B" and cut.t1_s == pytest.approx(t_stop)
+    assert cut.horizon_s == pytest.approx(b.t1_s, rel=1e-9)
+    assert all(s.horizon_s == s.t1_s for s in segs if s.mode != "B")

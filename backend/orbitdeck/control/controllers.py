@@ -240,6 +240,23 @@ class ControllerBPlane:
         return np.concatenate([s, [s[3] * 1.6] * self.k])
 
 
+def controllable_rows(reason: str) -> tuple[int, ...]:
+    """Terminal conditions of the "controllable" Controller B target, by window.
+
+    Equator crossing (node-only regime): the inclination only (ψ1) — the node cannot be moved there
+    (dΩ/dt ∝ sin θ), the inclination can (di/dt ∝ cos θ) and keeps the orbit polar (thesis §5.3).
+    Pole crossing (inclination-only regime, thesis §5.4.1): none — the regime's element, the
+    inclination, cannot be moved over the pole, and the node is by that regime's design not
+    controlled; demanding it would make one 20°-arc pay the whole node error accumulated while the
+    cos-form gradient faded (∝ sin β), the ≈70 N spikes. With no condition B coasts (λ ≡ 0, u = 0).
+    """
+    if "equator" in reason:
+        return (1,)
+    if "pole" in reason:
+        return ()
+    return (0, 1)
+
+
 @dataclass
 class ControlSettings:
     """Everything the simulation needs, in internal units (km, s, rad)."""
@@ -323,40 +340,52 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         if seg.controller == "A":
             problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2)
         elif settings.terminal_target in ("plane", "controllable"):
-            rows = (0, 1)
-            if settings.terminal_target == "controllable":  # the element out-of-plane thrust can move here
-                rows = (1,) if "equator" in seg.reason else (0,) if "pole" in seg.reason else (0, 1)
+            rows = (0, 1) if settings.terminal_target == "plane" else controllable_rows(seg.reason)
             problem = ControllerBPlane(cp, tau, settings.residual_rel, settings.residual_abs_kms2,
-                                       settings.plane_tol_rad, seg.t1_s, rows=rows)
+                                       settings.plane_tol_rad, seg.horizon_s, rows=rows)
         else:
-            problem = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
+            problem = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.horizon_s)
         last = seg.t1_s >= t_end - 1e-9
         sel = (t_out >= t) & ((t_out <= seg.t1_s) if last else (t_out < seg.t1_s))
-        sol = solve_arc(problem, m, t, seg.t1_s, x, t_out[sel], settings.solver, settings.max_iterations,
+        # a B arc is solved to the end of its window even when the run stops inside it: its terminal target
+        # belongs to the window end (a shortened horizon would demand the same correction in less time)
+        t_out_seg = t_out[sel]
+        truncated = seg.horizon_s > seg.t1_s + 1e-9   # only the last segment: t1 = t_end
+        added = truncated and not (len(t_out_seg) and abs(t_out_seg[-1] - seg.t1_s) < 1e-9)
+        if added:
+            t_out_seg = np.append(t_out_seg, seg.t1_s)
+        sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver, settings.max_iterations,
                         settings.rtol, atol_vector(settings, cp))
         if not sol.converged and isinstance(problem, ControllerBPlane):
             # continuation from the full-state solution: from λ(t0) = 0 Newton can stall on long arcs
-            full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.t1_s)
-            pre = solve_arc(full, m, t, seg.t1_s, x, t_out[:0], settings.solver, settings.max_iterations,
+            full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.horizon_s)
+            pre = solve_arc(full, m, t, seg.horizon_s, x, t_out[:0], settings.solver, settings.max_iterations,
                             settings.rtol, atol_vector(settings, cp))
             if pre.converged:
                 problem.guess_from_full_state(pre)
-                sol = solve_arc(problem, m, t, seg.t1_s, x, t_out[sel], settings.solver, settings.max_iterations,
-                                settings.rtol, atol_vector(settings, cp))
+                sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver,
+                                settings.max_iterations, settings.rtol, atol_vector(settings, cp))
         run = sol.run
-        y_seg = run.y_out.copy()
+        y_seg, run_t = run.y_out.copy(), run.t_out
+        if truncated and len(y_seg) and abs(run_t[-1] - seg.t1_s) < 1e-9:
+            y_end = y_seg[-1].copy()            # the state where the run stops, inside the window
+            if added:
+                y_seg, run_t = y_seg[:-1], run_t[:-1]
+        else:
+            y_end = run.y_final
+        arc_dv = float(y_end[12])
         y_seg[:, 12] += dv_total
-        ts.append(run.t_out)
+        ts.append(run_t)
         ys.append(y_seg)
-        x_end = run.y_final[:6].copy()
-        arcs.append(Arc(t, seg.t1_s, seg.mode, seg.reason, sol, problem.lam0(sol.z), float(run.y_final[12]),
+        x_end = y_end[:6].copy()
+        arcs.append(Arc(t, seg.t1_s, seg.mode, seg.reason, sol, problem.lam0(sol.z), arc_dv,
                         _latitude_deg(x), _latitude_deg(x_end)))
         if not sol.converged:
             status = (f"not converged: arc {len(arcs)} ({seg.mode}, t = {t:.1f}-{seg.t1_s:.1f} s): {sol.message}")
             t = seg.t1_s
             x = x_end
             break
-        dv_total += float(run.y_final[12])
+        dv_total += arc_dv
         t, x = seg.t1_s, x_end
         if progress is not None:
             progress(min(1.0, t / t_end), f"{seg.mode} arc {len(arcs)}, t = {t / 86400.0:.3f} d")

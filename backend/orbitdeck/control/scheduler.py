@@ -54,6 +54,12 @@ class Segment:
     w1: float
     w2: float
     reason: str
+    t_solve_s: float | None = None   # B: end of the window the terminal target belongs to (>= t1_s)
+
+    @property
+    def horizon_s(self) -> float:
+        """End of the two-point problem: the window end for B, even when the run stops inside it."""
+        return self.t1_s if self.t_solve_s is None else max(self.t1_s, self.t_solve_s)
 
 
 def a_mode_label(w1: float, w2: float) -> str:
@@ -168,9 +174,9 @@ class Scheduler:
             # position within the window, measured from its start, in [0, 2π)
             d = (theta - lo + EDGE_TOL_RAD) % TWO_PI
             if d < (hi - lo):  # inside (a state just before the start counts as inside)
-                t1 = min(t_end, t + time_to_argument_of_latitude(el, hi % TWO_PI, s.mu))
+                t_win = t + time_to_argument_of_latitude(el, hi % TWO_PI, s.mu)
                 where = "equator" if w2 > 0 and abs(((lo + hi) / 2) % pi) < 1e-6 else "pole"
-                return Segment(t, t1, "B", "B", 0.0, 0.0, f"{where} crossing")
+                return Segment(t, min(t_end, t_win), "B", "B", 0.0, 0.0, f"{where} crossing", t_solve_s=t_win)
         dts = [time_to_argument_of_latitude(el, lo % TWO_PI, s.mu) for lo, _ in wins]
         t1 = min([t_end, self.next_regime_change(t)] + [t + dt for dt in dts])
         if s.arc_s is not None:
