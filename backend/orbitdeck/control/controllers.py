@@ -28,7 +28,8 @@ import numpy as np
 
 from orbitdeck.control import cost as C
 from orbitdeck.control.scheduler import Scheduler, ScheduleSettings, orbit_angles
-from orbitdeck.control.shooting import ArcSolution, solve_arc
+from orbitdeck.control.riccati import receding_lqr_arc
+from orbitdeck.control.shooting import ArcSolution, Integration, solve_arc
 from orbitdeck.physics.elements import cartesian_to_elements, elements_to_cartesian
 
 FD_U_KMS2 = 1e-9   # transition-matrix method: perturbation of λ_v expressed as a control [km/s²]
@@ -263,7 +264,8 @@ class ControlSettings:
 
     schedule: ScheduleSettings
     cp: np.ndarray                 # base parameter vector (weights w1, w2 are set per segment)
-    solver: str = "stm"
+    solver: str = "stm"               # stm | transition-matrix | receding-lqr (Controller A only)
+    lqr_replan_s: float = 600.0
     max_iterations: int = 12
     residual_rel: float = 1e-6
     residual_abs_kms2: float = 1e-12
@@ -316,6 +318,17 @@ def _latitude_deg(x: np.ndarray) -> float:
     return float(np.degrees(np.arcsin(x[2] / np.linalg.norm(x[:3]))))
 
 
+def _receding_lqr_solution(m, cp, t0, t1, x0, t_out, settings) -> ArcSolution:
+    """Controller A by the receding-horizon LQR of ``riccati`` (no Newton, no costate guess)."""
+    rows, xf, dv, st = receding_lqr_arc(m, cp, t0, t1, x0, t_out, settings.lqr_replan_s)
+    y_final = np.concatenate([xf, np.zeros(6), [dv]])
+    ok = bool(np.all(np.isfinite(rows)) and np.all(np.isfinite(y_final)))
+    run = Integration(np.asarray(t_out, dtype=float), rows, y_final, 0, st["rhs_evaluations"], 0 if ok else 3)
+    msg = "" if ok else "receding-horizon LQR diverged (non-finite state or costate)"
+    return ArcSolution(ok, 0, [], st["replans"], 0, st["rhs_evaluations"], st["wall_s"], rows[0, 6:12].copy()
+                       if len(rows) else np.zeros(6), run, msg, {"replans": st["replans"]})
+
+
 def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.ndarray, t_end: float,
              progress: Callable[[float, str], None] | None = None) -> Simulation:
     """Run the controllers arc by arc from t = 0 to t_end, switching per ``scheduler``."""
@@ -354,8 +367,11 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         added = truncated and not (len(t_out_seg) and abs(t_out_seg[-1] - seg.t1_s) < 1e-9)
         if added:
             t_out_seg = np.append(t_out_seg, seg.t1_s)
-        sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver, settings.max_iterations,
-                        settings.rtol, atol_vector(settings, cp))
+        if settings.solver == "receding-lqr" and seg.controller == "A":
+            sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_out_seg, settings)
+        else:
+            sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver, settings.max_iterations,
+                            settings.rtol, atol_vector(settings, cp))
         if not sol.converged and isinstance(problem, ControllerBPlane):
             # continuation from the full-state solution: from λ(t0) = 0 Newton can stall on long arcs
             full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.horizon_s)

@@ -87,12 +87,16 @@ class Controller(StrictModel):
         "full",
         description="∂f/∂x in the costate equations: full gravity gradient, or the thesis' point-mass 4.37-4.39",
     )
-    solver: Literal["stm", "transition-matrix"] = Field(
+    solver: Literal["stm", "transition-matrix", "receding-lqr"] = Field(
         "stm",
         description=(
             "stm = Newton with the variational equations; transition-matrix = the thesis' finite-difference "
-            "columns (§4.2, slow reference)"
+            "columns (§4.2, slow reference); receding-lqr = beyond the thesis: Riccati feedback about the "
+            "uncontrolled orbit, no costate guess (Controller A modes node-only, inclination-only, combined)"
         ),
+    )
+    lqr_replan_s: float = Field(
+        600.0, ge=10.0, le=86400.0, description="receding-lqr: re-linearize about the uncontrolled orbit this often [s]"
     )
     arc_s: float | None = Field(
         None, ge=60.0, le=864000.0,
@@ -145,6 +149,15 @@ class Controller(StrictModel):
                     "Controller", ("weights", name), value,
                     f"must be > 0 for mode {self.mode!r}{why}; allowed 0 < {name} <= {WEIGHT_MAX:g}",
                 )
+        if self.solver == "receding-lqr" and (self.mode in ("scheduled", "terminal")
+                                              or self.initial_correction_s is not None):
+            raise _field_error(
+                "Controller", ("solver",), self.solver,
+                f"receding-lqr solves Controller A only; with mode {self.mode!r}"
+                f"{' and initial_correction_s' if self.initial_correction_s is not None else ''} use 'stm' or "
+                "'transition-matrix' (allowed modes for receding-lqr: node-only, inclination-only, combined, "
+                "without initial_correction_s)",
+            )
         if self.switch_latitude_deg + self.node_window_deg > 80.0:
             raise _field_error(
                 "Controller", ("switch_latitude_deg",), self.switch_latitude_deg,
