@@ -36,8 +36,23 @@ FD_U_KMS2 = 1e-9   # transition-matrix method: perturbation of λ_v expressed as
 
 
 def _lam_scale(cp: np.ndarray) -> float:
-    """λ_v that commands 1 km/s² of control: 2 w3 s² (eq 4.58 in km/s²)."""
+    """λ_v that commands 1 km/s² of control: 2 w3 s² (eq 4.58 in km/s²); min-fuel: 2 w3 s/u_max (its ε = 1 law)."""
+    if cp[C.CP_BANG_EPS] > 0:
+        return 2.0 * cp[C.CP_W3] * cp[C.CP_USCALE] / cp[C.CP_UMAX]
     return 2.0 * cp[C.CP_W3] * cp[C.CP_USCALE] ** 2
+
+
+BANG_HOMOTOPY_FACTOR = 0.25   # ε_{j+1} = ε_j / 4 from ε = 1 down to the requested ε
+
+
+def bang_bang_epsilons(eps_final: float) -> list[float]:
+    """Homotopy path of the smoothing ε (1 → eps_final): each solve starts from the previous λ(t0)."""
+    eps = [1.0]
+    while eps[-1] * BANG_HOMOTOPY_FACTOR > eps_final:
+        eps.append(eps[-1] * BANG_HOMOTOPY_FACTOR)
+    if eps[-1] != eps_final:
+        eps.append(eps_final)
+    return eps
 
 
 def _stm_columns(y_final: np.ndarray) -> np.ndarray:
@@ -329,6 +344,32 @@ def _receding_lqr_solution(m, cp, t0, t1, x0, t_out, settings) -> ArcSolution:
                        if len(rows) else np.zeros(6), run, msg, {"replans": st["replans"]})
 
 
+def _bang_bang_solution(m, cp, t0, t1, x0, t_out, settings, tau) -> ArcSolution:
+    """Minimum-fuel Controller A: continuation in the smoothing ε from 1 (saturated quadratic) to the target."""
+    eps_path = bang_bang_epsilons(cp[C.CP_BANG_EPS])
+    guess, history, n_int, steps, nfev, iters, wall = None, [], 0, 0, 0, 0, 0.0
+    for j, eps in enumerate(eps_path):
+        cpe = cp.copy()
+        cpe[C.CP_BANG_EPS] = eps
+        me = m[:5] + (cpe,)
+        problem = ControllerA(cpe, tau, settings.residual_rel, settings.residual_abs_kms2, guess)
+        last = j == len(eps_path) - 1
+        sol = solve_arc(problem, me, t0, t1, x0, t_out if last else t_out[:0], settings.solver,
+                        settings.max_iterations, settings.rtol, atol_vector(settings, cpe))
+        history += sol.residual_history
+        n_int, steps, nfev, iters, wall = (n_int + sol.integrations, steps + sol.steps, nfev + sol.rhs_evaluations,
+                                           iters + sol.iterations, wall + sol.wall_s)
+        if not sol.converged:
+            sol.message = f"bang-bang homotopy stopped at ε = {eps:g} (path {eps_path}): {sol.message}"
+            break
+        # the λ scale of the law changes with ε only through the ramp; λ(t0) carries over directly
+        guess = sol.z
+    sol.iterations, sol.residual_history, sol.integrations, sol.steps = iters, history, n_int, steps
+    sol.rhs_evaluations, sol.wall_s = nfev, wall
+    sol.extra.update({"problem": problem, "epsilon_path": eps_path[: j + 1]})
+    return sol
+
+
 def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.ndarray, t_end: float,
              progress: Callable[[float, str], None] | None = None) -> Simulation:
     """Run the controllers arc by arc from t = 0 to t_end, switching per ``scheduler``."""
@@ -369,6 +410,9 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             t_out_seg = np.append(t_out_seg, seg.t1_s)
         if settings.solver == "receding-lqr" and seg.controller == "A":
             sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_out_seg, settings)
+        elif cp[C.CP_BANG_EPS] > 0 and seg.controller == "A":
+            sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_out_seg, settings, tau)
+            problem = sol.extra["problem"]
         else:
             sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver, settings.max_iterations,
                             settings.rtol, atol_vector(settings, cp))

@@ -56,7 +56,8 @@ CP_WA = 14         # in-plane: semimajor-axis weight
 CP_WE = 15         # in-plane: eccentricity-vector weight
 CP_A_REF = 16      # a_ref [km]
 CP_EX_REF = 17     # e_ref inertial x, y, z (rows 17..19)
-CP_SIZE = 20
+CP_BANG_EPS = 20   # > 0: minimum-fuel (bang-bang) control law with smoothing ε (needs CP_UMAX > 0)
+CP_SIZE = 21
 
 f8 = types.float64
 v_t = types.float64[::1]
@@ -81,6 +82,7 @@ def make_params(
     w_e: float = 0.0,
     a_ref_km: float = 1.0,
     e_ref=(0.0, 0.0, 0.0),
+    bang_bang_eps: float = 0.0,
 ) -> np.ndarray:
     """Pack the controller parameters into the float vector the compiled code reads."""
     cp = np.zeros(CP_SIZE)
@@ -96,6 +98,7 @@ def make_params(
     cp[CP_MU] = mu
     cp[CP_WA], cp[CP_WE], cp[CP_A_REF] = w_a, w_e, a_ref_km
     cp[CP_EX_REF:CP_EX_REF + 3] = e_ref
+    cp[CP_BANG_EPS] = bang_bang_eps
     return cp
 
 
@@ -237,12 +240,38 @@ def state_cost_and_gradient(t, x, cp, g):
     return L
 
 
+@nb.njit(f8(v_t, f8[::1]), cache=True, nogil=True)
+def control_cost(u, cp):
+    """The control part of L: w3 |s u|² (thesis), or w3 s u_max [ρ − ε ρ(1 − ρ)], ρ = |u|/u_max (min-fuel)."""
+    s = cp[CP_USCALE]
+    un2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+    eps = cp[CP_BANG_EPS]
+    if eps > 0.0:
+        rho = sqrt(un2) / cp[CP_UMAX]
+        return cp[CP_W3] * s * cp[CP_UMAX] * (rho - eps * rho * (1.0 - rho))
+    return cp[CP_W3] * s * s * un2
+
+
 @nb.njit(f8(f8, v_t, v_t, f8[::1]), cache=True, nogil=True)
 def running_cost(t, x, u, cp):
     """L(x, u, t) of eq 4.30 (plus the optional in-plane terms), u in km/s²."""
     g = np.empty(6)
-    s = cp[CP_USCALE]
-    return state_cost_and_gradient(t, x, cp, g) + cp[CP_W3] * s * s * (u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    return state_cost_and_gradient(t, x, cp, g) + control_cost(u, cp)
+
+
+@nb.njit(f8(f8, f8[::1]), cache=True, nogil=True)
+def fuel_throttle(lam_norm, cp):
+    """Minimum-fuel throttle ρ ∈ [0, 1] from the switching function S = |λ_v|/(w3 s) − 1.
+
+    Minimizing w3 s u_max [ρ − ε ρ(1 − ρ)] − ρ u_max |λ_v| over ρ ∈ [0, 1] (Pontryagin, u = −ρ u_max λ̂_v)
+    gives ρ = clip((S + ε)/(2ε), 0, 1): on (ρ = 1) for S > ε, off for S < −ε, a linear ramp between.
+    ε → 0 is the bang-bang law of the L1 (fuel) cost w3 |s u| (Bertrand-Epenoy quadratic smoothing);
+    ε = 1 is the saturated quadratic law of an equivalent w3 (homotopy start).
+    """
+    eps = cp[CP_BANG_EPS]
+    S = lam_norm / (cp[CP_W3] * cp[CP_USCALE]) - 1.0
+    rho = (S + eps) / (2.0 * eps)
+    return 0.0 if rho < 0.0 else 1.0 if rho > 1.0 else rho
 
 
 @nb.njit(types.void(v_t, f8[::1], v_t), cache=True, nogil=True)
@@ -250,8 +279,16 @@ def optimal_control(lam_v, cp, u):
     """u = −λ_v/(2 w3 s²) (eqs 4.58-4.60), saturated at |u| ≤ u_max when a thrust cap is set.
 
     With the cap, minimizing w3 s²|u|² + λ_vᵀu over the ball |u| ≤ u_max gives the projection
-    of the unconstrained minimizer onto the ball (Pontryagin's principle).
+    of the unconstrained minimizer onto the ball (Pontryagin's principle). With CP_BANG_EPS > 0
+    the minimum-fuel law of ``fuel_throttle`` instead.
     """
+    if cp[CP_BANG_EPS] > 0.0:
+        n = sqrt(lam_v[0] * lam_v[0] + lam_v[1] * lam_v[1] + lam_v[2] * lam_v[2])
+        f = 0.0 if n == 0.0 else -fuel_throttle(n, cp) * cp[CP_UMAX] / n
+        u[0] = f * lam_v[0]
+        u[1] = f * lam_v[1]
+        u[2] = f * lam_v[2]
+        return
     k = -1.0 / (2.0 * cp[CP_W3] * cp[CP_USCALE] * cp[CP_USCALE])
     u[0] = k * lam_v[0]
     u[1] = k * lam_v[1]
@@ -264,6 +301,55 @@ def optimal_control(lam_v, cp, u):
             u[0] *= f
             u[1] *= f
             u[2] *= f
+
+
+@nb.njit(types.void(v_t, f8[::1], f8[:, ::1]), cache=True, nogil=True)
+def control_jacobian(lam_v, cp, D):
+    """D = ∂u/∂λ_v (3×3) of ``optimal_control`` (for the variational equations)."""
+    n = sqrt(lam_v[0] * lam_v[0] + lam_v[1] * lam_v[1] + lam_v[2] * lam_v[2])
+    umax = cp[CP_UMAX]
+    k = -1.0 / (2.0 * cp[CP_W3] * cp[CP_USCALE] * cp[CP_USCALE])
+    for i in range(3):
+        for j in range(3):
+            D[i, j] = 0.0
+    if n == 0.0:
+        if cp[CP_BANG_EPS] <= 0.0:
+            for i in range(3):
+                D[i, i] = k
+        return
+    lh = (lam_v[0] / n, lam_v[1] / n, lam_v[2] / n)
+    if cp[CP_BANG_EPS] > 0.0:
+        eps = cp[CP_BANG_EPS]
+        rho = fuel_throttle(n, cp)
+        drho = 0.0
+        if 0.0 < rho < 1.0:
+            drho = 1.0 / (2.0 * eps * cp[CP_W3] * cp[CP_USCALE])
+        # u = −ρ u_max λ̂ → ∂u = −u_max [ρ' λ̂λ̂ᵀ + (ρ/n)(I − λ̂λ̂ᵀ)]
+        for i in range(3):
+            for j in range(3):
+                P = lh[i] * lh[j]
+                D[i, j] = -umax * (drho * P + rho / n * ((1.0 if i == j else 0.0) - P))
+        return
+    free = abs(k) * n
+    if umax > 0.0 and free > umax:
+        f = umax / free
+        for i in range(3):
+            for j in range(3):
+                D[i, j] = f * k * ((1.0 if i == j else 0.0) - lh[i] * lh[j])
+        return
+    for i in range(3):
+        D[i, i] = k
+
+
+def control_from_costates(lam_v: np.ndarray, cp: np.ndarray) -> np.ndarray:
+    """Rows of u (km/s²) from rows of λ_v, by the same law the integration used."""
+    lam_v = np.ascontiguousarray(np.atleast_2d(lam_v), dtype=np.float64)
+    out = np.empty_like(lam_v)
+    u = np.empty(3)
+    for i in range(len(lam_v)):
+        optimal_control(lam_v[i], cp, u)
+        out[i] = u
+    return out
 
 
 def plane_angles(x: np.ndarray, omega_m: float, inertial_h: bool) -> tuple[np.ndarray, np.ndarray]:

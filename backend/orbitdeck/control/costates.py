@@ -28,10 +28,8 @@ import numpy as np
 from orbitdeck.control.cost import (
     CP_MU,
     CP_POINT_MASS,
-    CP_UMAX,
-    CP_USCALE,
-    CP_W3,
     CP_WM,
+    control_jacobian,
     optimal_control,
     state_cost_and_gradient,
 )
@@ -187,26 +185,13 @@ def state_costate_stm_rhs(t, y, m, out):
     cost_hessian_fd(t, y[0:6], cp, H)
     T = np.empty((3, 3))
     _central_third_derivative(y[0:3], y[9:12], cp[CP_MU], T)
-    k = -1.0 / (2.0 * cp[CP_W3] * cp[CP_USCALE] * cp[CP_USCALE])
-    umax = cp[CP_UMAX]
-    un = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
-    saturated = umax > 0.0 and un >= umax * (1.0 - 1e-12)
-    # saturated: u = umax û(λ_v) → δu = (umax/|u_free|)(I − ûûᵀ) k δλ_v
-    sat_f = 0.0
-    if saturated:
-        free = abs(k) * sqrt(y[9] * y[9] + y[10] * y[10] + y[11] * y[11])
-        sat_f = umax / free
+    D = np.empty((3, 3))
+    control_jacobian(y[9:12], cp, D)
     du = np.empty(3)
     for j in range(N_UNKNOWN):
         b = N_BASE + 12 * j
         for i in range(3):
-            du[i] = k * y[b + 9 + i]
-        if saturated:
-            uh0, uh1, uh2 = u[0] / un, u[1] / un, u[2] / un
-            d = uh0 * du[0] + uh1 * du[1] + uh2 * du[2]
-            du[0] = sat_f * (du[0] - d * uh0)
-            du[1] = sat_f * (du[1] - d * uh1)
-            du[2] = sat_f * (du[2] - d * uh2)
+            du[i] = D[i, 0] * y[b + 9] + D[i, 1] * y[b + 10] + D[i, 2] * y[b + 11]
         for i in range(3):
             out[b + i] = y[b + 3 + i]
             acc = du[i]

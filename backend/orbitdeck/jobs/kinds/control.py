@@ -40,7 +40,8 @@ def control_settings(spec, fm, x0) -> ControlSettings:
         w1=w.w1, w2=w.w2, w3=w.w3, u_scale=U_SCALE[c.u_unit], inertial_h=c.h_frame == "inertial",
         unit_vector_node=c.node_error == "unit-vector", omega0_rad=raan0, t0_s=0.0, ss_rate_rad_s=ss_rate,
         omega_m_rad_s=omega_m, i_target_rad=radians(c.target_inclination_deg), u_max_kms2=u_max,
-        point_mass=c.partials == "point-mass", mu=fm.mu, w_a=w.w_a, w_e=w.w_e, a_ref_km=a0, e_ref=tuple(evec),
+        point_mass=c.partials == "point-mass", mu=fm.mu,
+        bang_bang_eps=c.bang_bang_epsilon if c.thrust_profile == "bang-bang" else 0.0, w_a=w.w_a, w_e=w.w_e, a_ref_km=a0, e_ref=tuple(evec),
     )
     sched = ScheduleSettings(
         mode=c.mode, w1=w.w1, w2=w.w2, switch_latitude_rad=radians(c.switch_latitude_deg),
@@ -65,6 +66,13 @@ def _rtn(r: np.ndarray, v_in: np.ndarray, u: np.ndarray) -> np.ndarray:
     return np.stack([np.einsum("ij,ij->i", u, R), np.einsum("ij,ij->i", u, T), np.einsum("ij,ij->i", u, N)], 1)
 
 
+def _fraction(thrust: np.ndarray, cap_N: float | None, above: bool) -> float | None:
+    """Share of samples at the cap (≥ 99 %) or off (≤ 1 % of the cap); None without a cap."""
+    if cap_N is None or not len(thrust):
+        return None
+    return float(np.mean(thrust >= 0.99 * cap_N) if above else np.mean(thrust <= 0.01 * cap_N))
+
+
 def _wrap_deg(x):
     return (np.asarray(x) + 180.0) % 360.0 - 180.0
 
@@ -84,11 +92,10 @@ def run(spec, progress) -> dict:
     result = trajectory_result(spec, fm, traj)
     result["status"] = sim.status
     cp = settings.cp
-    lam_unit = 2.0 * cp[C.CP_W3] * cp[C.CP_USCALE] ** 2
-    u = -sim.y[:, 9:12] / lam_unit
-    if cp[C.CP_UMAX] > 0:
-        n = np.linalg.norm(u, axis=1, keepdims=True)
-        u = np.where(n > cp[C.CP_UMAX], u * cp[C.CP_UMAX] / np.maximum(n, 1e-300), u)
+    if c.solver == "receding-lqr":
+        u = -sim.y[:, 9:12] / (2.0 * cp[C.CP_W3] * cp[C.CP_USCALE] ** 2)   # the feedback law of riccati
+    else:
+        u = C.control_from_costates(sim.y[:, 9:12], cp)
     mass = c.spacecraft_mass_kg
     thrust = np.linalg.norm(u, axis=1) * 1000.0 * mass
     _r_in, v_in = fm.rotating_to_inertial(sim.t, sim.y[:, :3], sim.y[:, 3:6])
@@ -116,9 +123,12 @@ def run(spec, progress) -> dict:
         "propellant_kg": mass * (1.0 - np.exp(-dv_ms / (c.isp_s * STANDARD_GRAVITY_M_S2))),
         "thrust_mean_N": float(thrust.mean()) if len(thrust) else 0.0,
         "thrust_max_N": float(thrust.max()) if len(thrust) else 0.0,
+        "thrust_on_fraction": _fraction(thrust, c.thrust_max_N, above=True),
+        "thrust_off_fraction": _fraction(thrust, c.thrust_max_N, above=False),
         "conventions": {
             "u_unit": c.u_unit, "h_frame": c.h_frame, "node_error": c.node_error, "partials": c.partials,
-            "solver": c.solver, "terminal_target": c.terminal.target,
+            "solver": c.solver, "terminal_target": c.terminal.target, "thrust_profile": c.thrust_profile,
+            "bang_bang_epsilon": c.bang_bang_epsilon if c.thrust_profile == "bang-bang" else None,
             "node_reference": "Ω_0 = initial inertial node; reference Ω_0 + Ω̇_ss t (inertial), eq 4.46 in the "
                               "rotating frame",
             "stm_jacobian": "variational equations with the central-body third derivative; harmonics' third "
@@ -138,6 +148,7 @@ def run(spec, progress) -> dict:
         "periapsis_alt_start_km": hp[0] if hp else None, "periapsis_alt_end_km": hp[-1] if hp else None,
         "dv_ms": dv_ms, "thrust_mean_N": result["thrust_mean_N"], "thrust_max_N": result["thrust_max_N"],
         "solver_wall_s": sim.wall_s,
+        "thrust_on_fraction": result["thrust_on_fraction"], "thrust_off_fraction": result["thrust_off_fraction"],
     }
     progress(1.0, sim.status)
     return result

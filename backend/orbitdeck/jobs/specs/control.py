@@ -123,6 +123,17 @@ class Controller(StrictModel):
     thrust_max_N: float | None = Field(
         None, gt=0.0, le=1e5, description="beyond the thesis: thrust cap [N]; the optimal u saturates at it"
     )
+    thrust_profile: Literal["continuous", "bang-bang"] = Field(
+        "continuous",
+        description=(
+            "continuous = the thesis' quadratic cost w3|u|² (u saturates at thrust_max_N if set); bang-bang = beyond "
+            "the thesis: minimum-fuel cost w3|u| with the thrust either off or at thrust_max_N, switched by "
+            "|λ_v| vs w3 (smoothed by bang_bang_epsilon, continued from ε = 1)"
+        ),
+    )
+    bang_bang_epsilon: float = Field(
+        1e-2, ge=1e-4, le=1.0, description="bang-bang: width of the on/off ramp in the switching function [-]"
+    )
     max_iterations: int = Field(12, ge=1, le=100, description="Newton iterations per arc")
     residual_rel: float = Field(
         1e-6, gt=0.0, le=1e-1, description="Controller A: |λ(tf)| as control, relative to max |u| on the arc"
@@ -158,6 +169,17 @@ class Controller(StrictModel):
                 "'transition-matrix' (allowed modes for receding-lqr: node-only, inclination-only, combined, "
                 "without initial_correction_s)",
             )
+        if self.thrust_profile == "bang-bang":
+            if self.thrust_max_N is None:
+                raise _field_error("Controller", ("thrust_max_N",), None,
+                                   "bang-bang needs the thrust level; allowed 0 < thrust_max_N <= 1e5 N")
+            if self.mode not in ("node-only", "inclination-only", "combined") or self.initial_correction_s is not None \
+                    or self.solver == "receding-lqr":
+                raise _field_error(
+                    "Controller", ("thrust_profile",), self.thrust_profile,
+                    "bang-bang is solved for Controller A by shooting only; allowed with mode node-only, "
+                    "inclination-only or combined, solver stm or transition-matrix, no initial_correction_s",
+                )
         if self.switch_latitude_deg + self.node_window_deg > 80.0:
             raise _field_error(
                 "Controller", ("switch_latitude_deg",), self.switch_latitude_deg,
