@@ -100,6 +100,24 @@ def new_job_id() -> str:
     return uuid.uuid4().hex
 
 
+def _queued_row(spec: dict, spec_hash: str, now, sweep_id) -> "JobRow":
+    """A new job row in the queued state (a single job or a sweep's child)."""
+    return JobRow(
+        id=new_job_id(),
+        kind=spec["kind"],
+        name=spec.get("name"),
+        spec_json=json.dumps(spec, sort_keys=True),
+        spec_hash=spec_hash,
+        status="queued",
+        progress=0.0,
+        message="queued",
+        created_at=now,
+        attempts=0,
+        cancel_requested=False,
+        sweep_id=sweep_id,
+    )
+
+
 def _token_digest(token: str) -> str:
     return hashlib.sha256(token.encode()).hexdigest()
 
@@ -151,20 +169,7 @@ class JobStore:
     ) -> dict:
         """Insert a queued job, or (``cached`` given) a succeeded one sharing that job's result."""
         now = _now()
-        row = JobRow(
-            id=new_job_id(),
-            kind=spec["kind"],
-            name=spec.get("name"),
-            spec_json=json.dumps(spec, sort_keys=True),
-            spec_hash=spec_hash,
-            status="queued",
-            progress=0.0,
-            message="queued",
-            created_at=now,
-            attempts=0,
-            cancel_requested=False,
-            sweep_id=sweep_id,
-        )
+        row = _queued_row(spec, spec_hash, now, sweep_id)
         if cached is not None:
             row.status = "succeeded"
             row.progress = 1.0
@@ -333,24 +338,9 @@ class JobStore:
         ids = []
         with self._session.begin() as s:
             for spec, spec_hash in child_specs:
-                jid = new_job_id()
-                ids.append(jid)
-                s.add(
-                    JobRow(
-                        id=jid,
-                        kind=spec["kind"],
-                        name=spec.get("name"),
-                        spec_json=json.dumps(spec, sort_keys=True),
-                        spec_hash=spec_hash,
-                        status="queued",
-                        progress=0.0,
-                        message="queued",
-                        created_at=now,
-                        attempts=0,
-                        cancel_requested=False,
-                        sweep_id=sweep_id,
-                    )
-                )
+                row = _queued_row(spec, spec_hash, now, sweep_id)
+                ids.append(row.id)
+                s.add(row)
             s.add(
                 SweepRow(
                     id=sweep_id,

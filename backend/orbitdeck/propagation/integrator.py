@@ -78,6 +78,17 @@ def _dense_eval(F, y_old, x, out):
         out[i] += y_old[i]
 
 
+@nb.njit(cache=True, inline="always")
+def _stage(rhs, m, s, t, h, y, K, ytmp):
+    """Runge-Kutta stage s: K[s] = f(t + c_s h, y + h Σ_j a_sj K[j])."""
+    for i in range(y.shape[0]):
+        acc = 0.0
+        for j in range(s):
+            acc += A[s, j] * K[j, i]
+        ytmp[i] = y[i] + h * acc
+    rhs(t + C[s] * h, ytmp, m, K[s])
+
+
 @nb.njit(cache=True)
 def _event_crossed(g0, g1, direction):
     if direction >= 0 and g0 < 0.0 <= g1:
@@ -167,12 +178,7 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
             for i in range(n):
                 K[0, i] = f[i]
             for s in range(1, N_STAGES):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += A[s, j] * K[j, i]
-                    ytmp[i] = y[i] + hs * acc
-                rhs(t + C[s] * hs, ytmp, m, K[s])
+                _stage(rhs, m, s, t, hs, y, K, ytmp)
             for i in range(n):
                 acc = 0.0
                 for j in range(N_STAGES):
@@ -225,12 +231,7 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
         need_dense = n_cross > 0 or (out_i < n_out_total and t_out[out_i] <= t_new)
         if need_dense:
             for s in range(N_STAGES + 1, 16):
-                for i in range(n):
-                    acc = 0.0
-                    for j in range(s):
-                        acc += A[s, j] * K[j, i]
-                    ytmp[i] = y[i] + hs * acc
-                rhs(t + C[s] * hs, ytmp, m, K[s])
+                _stage(rhs, m, s, t, hs, y, K, ytmp)
             nfev += 3
             for i in range(n):
                 dy = y_new[i] - y[i]

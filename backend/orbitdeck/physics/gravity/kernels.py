@@ -67,6 +67,15 @@ def pack_field(field: GravityField) -> np.ndarray:
 
 
 @nb.njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
+def _recursion_scales(r, R):
+    """x, y, z, V̄00 = R/r, and the factors R/r², zR/r², (R/r)² of the solid-harmonic recursions."""
+    x, y, z = r[0], r[1], r[2]
+    r2 = x * x + y * y + z * z
+    rho = R / r2
+    return x, y, z, R / sqrt(r2), rho, z * rho, R * rho
+
+
+@nb.njit(cache=True, nogil=True, inline="always", fastmath={"contract"})
 def _sectoral_step(grav, size, m, rho, x, y, vmm, wmm):
     c = grav[2 * size + int(grav[2 * size + m, COL_OFFSET]), COL_C] * rho
     return c * (x * vmm - y * wmm), c * (x * wmm + y * vmm)
@@ -88,16 +97,11 @@ def _harmonic_sums(r, grav, ne, me, mu, R, sets, out):
     """out[j] = (μ/R) Σ_{n<=ne, m<=me} (C'_j V̄nm + S'_j W̄nm); set j's C' is at global column
     sets[j] = 8·block + column (S' in the next column)."""
     size = grav.shape[0] // 3
-    x, y, z = r[0], r[1], r[2]
-    r2 = x * x + y * y + z * z
-    rho = R / r2
-    zr = z * rho
-    rr = R * rho
+    x, y, z, vmm, rho, zr, rr = _recursion_scales(r, R)
+    wmm = 0.0
     nsets = sets.shape[0]
     for j in range(nsets):
         out[j] = 0.0
-    vmm = R / sqrt(r2)
-    wmm = 0.0
     for m in range(me + 1):
         if m > 0:
             vmm, wmm = _sectoral_step(grav, size, m, rho, x, y, vmm, wmm)
@@ -131,14 +135,9 @@ def _acceleration_sums(r, grav, ne, me, mu, R, out3):
     """The three acceleration expansions (the propagator's hot path). Two orders m, m+1 are
     walked together so that their independent degree recursions overlap in the pipeline."""
     size = grav.shape[0] // 3
-    x, y, z = r[0], r[1], r[2]
-    r2 = x * x + y * y + z * z
-    rho = R / r2
-    zr = z * rho
-    rr = R * rho
-    ax = ay = az = 0.0
-    va_mm = R / sqrt(r2)
+    x, y, z, va_mm, rho, zr, rr = _recursion_scales(r, R)
     wa_mm = 0.0
+    ax = ay = az = 0.0
     m = 0
     while m <= me:
         two = m + 1 <= me
