@@ -70,6 +70,17 @@ def main(quick: bool = False):
         traj, wall = timed(fm, y0, 20 * DAY, rtol, atol, 1 if quick else 5)
         err_m = 1000 * np.linalg.norm(traj.y[-1, :3] - ref.y[-1, :3])
         print(f"{rtol:>8.0e} {atol:>8.0e} {traj.steps:>7d} {traj.rhs_evaluations:>10d} {wall:>8.3f} {err_m:>16.4f}")
+    from orbitdeck.propagation.adams import propagate_adams
+
+    for rtol in (1e-11, 1e-12, 1e-13):
+        walls = []
+        for _ in range(1 if quick else 3):
+            w = time.perf_counter()
+            tr = propagate_adams(fm, 0.0, y0, 20 * DAY, np.array([0.0, 20 * DAY]), rtol=rtol, atol_km=rtol * 1000)
+            walls.append(time.perf_counter() - w)
+        err_m = 1000 * np.linalg.norm(tr.y[-1, :3] - ref.y[-1, :3])
+        print(f"adams (LSODA, Python loop) rtol {rtol:.0e}: {tr.rhs_evaluations} rhs evals, "
+              f"{statistics.median(walls):.2f} s, final pos err {err_m:.4f} m")
     if quick:
         return
     print(f"numba compilation from an empty cache (once per machine): {cold_compile_seconds():.1f} s")

@@ -127,8 +127,14 @@ def run(spec, progress) -> dict:
     fm = force_model_for(spec)
     y0 = initial_rotating_state(spec, fm)
     t_out = output_times(spec)
-    traj = propagate(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.rtol, spec.integrator.atol_km,
-                     progress=progress, events=event_config(spec), h_max=spec.integrator.max_step_s or 0.0)
+    if spec.integrator.method == "adams":
+        from orbitdeck.propagation.adams import propagate_adams
+
+        traj = propagate_adams(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.rtol, spec.integrator.atol_km,
+                               progress=progress, events=event_config(spec))
+    else:
+        traj = propagate(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.rtol, spec.integrator.atol_km,
+                         progress=progress, events=event_config(spec), h_max=spec.integrator.max_step_s or 0.0)
     result = trajectory_result(spec, fm, traj)
     hp = result["periapsis_alt_km"]
     result["summary"] = {

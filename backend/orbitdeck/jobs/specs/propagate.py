@@ -98,7 +98,11 @@ class Perturbations(StrictModel):
 
 
 class Integrator(StrictModel):
-    method: Literal["dop853"] = "dop853"
+    method: Literal["dop853", "adams"] = Field(
+        "dop853",
+        description="dop853 = compiled Dormand-Prince 8(5,3) (default); adams = variable-order Adams (LSODA, "
+        "like the thesis' ode113), slower, for cross-checks",
+    )
     rtol: float = Field(1e-12, ge=1e-15, le=1e-3, description="relative tolerance")
     atol_km: float = Field(1e-9, ge=1e-15, le=1.0, description="absolute position tolerance [km]")
     max_step_s: float | None = Field(None, gt=0.0, le=86400.0, description="largest step [s]")
