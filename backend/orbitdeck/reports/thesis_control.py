@@ -56,6 +56,31 @@ def _summary(res) -> dict:
     }
 
 
+def _uncontrolled(name: str, days: float) -> dict:
+    """The propagate kind on the same scenario fields (no controller)."""
+    spec = load_preset(name)
+    for k in ("controller", "title", "source", "notes"):
+        spec.pop(k, None)
+    spec.update({"kind": "propagate", "duration_days": days})
+    return run_job(spec)
+
+
+def _periapsis(res: dict, unc: dict) -> dict:
+    """Periapsis altitude h_p = a(1 − e) − R (eq 5.1): change, lowest, and the largest gap to uncontrolled."""
+    hp, hu = np.asarray(res["periapsis_alt_km"]), np.interp(res["t_s"], unc["t_s"], unc["periapsis_alt_km"])
+    return {"start_km": float(hp[0]), "end_change_km": float(hp[-1] - hp[0]), "min_change_km": float(hp.min() - hp[0]),
+            "max_gap_to_uncontrolled_km": float(np.abs(hp - hu).max()), "days": float(res["t_s"][-1]) / 86400.0}
+
+
+def _compare_u(a: dict, b: dict) -> dict:
+    ua, ub = np.asarray(a["u_rotating_kms2"]), np.asarray(b["u_rotating_kms2"])
+    return {"max_du_kms2": float(np.abs(ua - ub).max()), "max_u_kms2": float(np.linalg.norm(ua, axis=1).max()),
+            "node_change_deg": [a["summary"]["node_change_deg"], b["summary"]["node_change_deg"]],
+            "dv_ms": [a["dv_ms"], b["dv_ms"]], "solver_wall_s": [a["summary"]["solver_wall_s"],
+                                                                 b["summary"]["solver_wall_s"]],
+            "iterations": [a["arcs"][0]["iterations"], b["arcs"][0]["iterations"]]}
+
+
 def generate(out_dir: Path, quick: bool = False) -> Path:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -74,9 +99,20 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
     cases["Fig 5.12 85°→90° (B 0.05 d, then A)"] = _summary(_run("thesis-fig-5.12-inclination-correction"))
     cases["Fig 4.1 15° in 144 min (B full state)"] = _summary(_run("thesis-fig-4.1-15deg-correction"))
     cases["5.3 combined (Fig 5.18)"] = _summary(_run("thesis-fig-5.18-combined"))
+    cases["§7a bang-bang 0.5 N (Table 5.1)"] = _summary(_run("control-bang-bang-node-only"))
+    cases["§7c receding-horizon LQR (Table 5.1)"] = _summary(_run("thesis-table-5.1-node-only",
+                                                                 **{"controller.solver": "receding-lqr"}))
+    lqr_vs_shooting = _compare_u(_run("thesis-table-5.1-node-only"),
+                                 _run("thesis-table-5.1-node-only", **{"controller.solver": "receding-lqr"}))
     days = 2.0 if quick else 50.0
-    for name in ("thesis-fig-5.22-50-day", "thesis-fig-5.22-50-day-controllable-B", "control-50-day-well-posed"):
-        cases[f"5.4 {name} ({days:g} d)"] = _summary(_run(name, duration_days=days))
+    uncontrolled = _uncontrolled("thesis-fig-5.22-50-day", days)
+    periapsis = {"uncontrolled": _periapsis(uncontrolled, uncontrolled)}
+    for name in ("thesis-fig-5.22-50-day", "thesis-fig-5.22-50-day-controllable-B", "control-50-day-well-posed",
+                 "control-inplane-periapsis-hold"):
+        d = min(days, 10.0) if name == "control-inplane-periapsis-hold" else days
+        res = _run(name, duration_days=d)
+        cases[f"5.4 {name} ({d:g} d)"] = _summary(res)
+        periapsis[f"{name} ({d:g} d)"] = _periapsis(res, uncontrolled)
 
     thesis = {
         "5.1 node-only (Table 5.1)": "3 iterations; node +≈0.03° in 0.03 d; max |u| < 2e-5 km/s²; u3 two orders below u1, u2",
@@ -87,6 +123,7 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         "Fig 5.12 85°→90° (B 0.05 d, then A)": "5° corrected in 0.05 d, then held",
         "Fig 4.1 15° in 144 min (B full state)": "corrected after 3 iterations",
         "5.3 combined (Fig 5.18)": "incl ≈0.05°, node ≈0.1° off; accelerations 10× single-element; ≈400 N more",
+        "5.4 thesis-fig-5.22-50-day (50 d)": "node +≈50°, incl within ≈0.3°, max ≈0.76 N, periapsis −≈40 km = uncontrolled",
     }
     rows = ["| case | thesis | status | iterations | node Δ [deg] | node err max [deg] | incl err max [deg] | "
             "max |u| [km/s²] | u3/u12 | thrust mean / max [N] | Δv [m/s] | periapsis Δ [km] |",
@@ -98,6 +135,12 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
             f"{s['node_error_max_deg']:.4f} | {s['inclination_error_max_deg']:.4f} | {s['u_max_kms2']:.2e} | "
             f"{ratio:.1e} | {s['thrust_mean_N']:.3g} / {s['thrust_max_N']:.3g} | {s['dv_ms']:.3g} | "
             f"{s['periapsis_change_km']:.1f} |")
+    prow = ["| run | days | h_p start [km] | h_p end − start [km] | lowest − start [km] | max |controlled − uncontrolled| [km] |",
+            "|---|---|---|---|---|---|"]
+    for name, p in periapsis.items():
+        prow.append(f"| {name} | {p['days']:.3g} | {p['start_km']:.1f} | {p['end_change_km']:.1f} | "
+                    f"{p['min_change_km']:.1f} | {p['max_gap_to_uncontrolled_km']:.1f} |")
+    c = lqr_vs_shooting
     md = [
         "# Thesis §4-5 (Harl 2007, seed 000): optimal low-thrust control, reproduced",
         "",
@@ -126,26 +169,54 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         "control then moves the *inertial* node and inclination away from their targets (row 'inertial h' shows the "
         "well-posed alternative). This is why our inclination-only runs hold the inertial inclination to ≈0.01-0.05° "
         "rather than the thesis' ≈0.001°: the thesis' plotted inclination frame is not stated.",
-        "4. **Controller B at equator crossings (full terminal state).** Near the equator the node cannot be moved by "
-        "out-of-plane thrust (dΩ/dt ∝ sin θ ≤ sin 10°), so the thesis' full-state target makes each B arc buy the "
-        "residual node error at the worst place: tens of N and ~km/s of Δv over 50 days. Targeting only the "
-        "controllable element (inclination at the equator, node at the poles: 'controllable-B' rows) cuts this by "
-        "an order of magnitude; the thesis' ≈0.76 N maximum over 50 days is not reached with its stated B.",
+        "4. **Maximum thrust of the 50-day runs (thesis ≈0.76 N).** Every sample above ≈2 N is inside a Controller B "
+        "arc. (a) *Thesis full-state B at equator crossings* (71.4 N, 5.7 of 7.5 km/s Δv): the target x(tf) lies on the "
+        "Sun-synchronous plane, which at the equator passes r·δΩ cross-track of the spacecraft, so B must TRANSLATE it "
+        "by ≈1837 km·δΩ in T ≈ 381 s. The rest-to-rest double-integrator estimate 6 rδΩ/T² gives 66 N for the worst "
+        "entry error δΩ = 0.05°; the measured peaks are 1.16× that estimate (median over 755 arcs) and Δv correlates "
+        "with |δΩ| (r = 0.82). The thesis' 0.76 N would need δΩ ≲ 0.0006° at every equator entry, a tracking our "
+        "Controller A (or the thesis' own Fig 5.8, ≈0.1°) does not have; not a code defect, a property of that target. "
+        "(b) *Controllable B* (72.3 N before this fix): the first pole-crossing B of each inclination-only window "
+        "targeted the node and paid, in one 390-s arc, the ≈1° node error accumulated while the cos-form gradient "
+        "faded (effective weight w2 sin²β, β → 4°): 25 m/s ≥ the impulsive minimum v·δΩ = 28 m/s·(δΩ/1°). That "
+        "window's regime does not control the node, so B now coasts over the poles there (72.3 → 7.35 N; node error "
+        "max 0.99° → 1.79°, Δv 2.03 → 2.12 km/s). The remaining 7.35 N is the first equator B after a window, "
+        "bringing the inertial inclination back over the ≈0.1° by which rotating-h tracking offsets it. "
+        "(c) *Well-posed* (6.30 N before): the run ended 112 s into a 394-s B window and the stub was solved with "
+        "the whole window's target at its own end; B arcs are now solved to their window end (6.30 → 2.87 N).",
         "5. **Fig 4.1 / 5.12 orbits.** The thesis does not give the elements of these runs; we use Table 5.1/5.2 "
         "elements with i = 75°/85° (preset notes). Our Controller B needs more Newton iterations (≈7) than the "
         "thesis' 3 for 15°; the residual tolerance (1e-5 km, 1e-8 km/s) may be tighter than theirs (not stated).",
-        "6. **Periapsis decay** over 50 days follows the uncontrolled trajectory (thesis: ≈−40 km, controlled = "
-        "uncontrolled) — out-of-plane thrust does not change a, e.",
+        "6. **Periapsis decay** (table below, osculating h_p = a(1 − e) − R, eq 5.1, vs the propagate kind on the same "
+        "scenario): the uncontrolled orbit loses ≈17 km by day 50 (≈26 km at its lowest), not the thesis' ≈40 km; the "
+        "gap is in the uncontrolled propagation itself (same initial elements, 25×25), not in the control. 'Same decay "
+        "as uncontrolled' holds for the well-posed run only at the end (end h_p within ≈1 km of uncontrolled; the osculating curves differ by up to ≈13 km in between, last column). The thesis-convention "
+        "runs end ≈8 km (full-state B) and ≈14 km (controllable B) lower; their B arcs and rotating-h A arcs thrust "
+        "partly in-plane (the full-state target translates the position, point 4), which we have not separated "
+        "further. The in-plane hold (beyond the thesis, w_a = w_e = 1) keeps h_p within ≈1-2 km of its start.",
         "7. **Scheduler.** B windows are placed by a two-body prediction of the argument of latitude at which the "
         "spacecraft reaches ±10° latitude; the latitudes actually reached are in each result's `modes` "
         "(typically within 0.05°). Inside the inclination-only windows B sits around the poles (§4.6 rule); the "
         "thesis' §5.4.1 sentence says 'equator crossings rather than pole crossings', which contradicts §4.6.",
+        "8. **Beyond the thesis.** §7a bang-bang: minimum-fuel cost w3|u| with the thrust off or at 0.5 N, switched by "
+        "|λ_v| vs w3 (smoothed, ε continued 1 → 0.01); §7b in-plane weights: see the periapsis table; §7c receding-"
+        f"horizon LQR about the uncontrolled orbit (no costate guess, no Newton) vs shooting on Table 5.1: max |Δu| "
+        f"{c['max_du_kms2']:.2e} km/s² of max |u| {c['max_u_kms2']:.2e} km/s², node change {c['node_change_deg'][0]:.5f}° "
+        f"(shooting, {c['iterations'][0]} iterations) vs {c['node_change_deg'][1]:.5f}° (LQR), Δv "
+        f"{c['dv_ms'][0]:.4f} vs {c['dv_ms'][1]:.4f} m/s, wall {c['solver_wall_s'][0]:.2f} vs {c['solver_wall_s'][1]:.2f} s. "
+        "The LQ expansion neglects λᵀ∂²f/∂x² and higher cost curvature, hence the small difference. With u in km/s² "
+        "(as printed) the Riccati solution diverges too, so a guess-free solver does not rescue that convention.",
+        "",
+        "## Periapsis altitude: controlled vs uncontrolled (propagate kind, same scenario)",
+        "",
+        *prow,
         "",
         "Costates: the thesis presets use the point-mass partials 4.37-4.39 (the thesis); the well-posed preset uses "
         "the full gravity gradient. Both appear in each result's `conventions`.",
     ]
     path = out_dir / "thesis_control.md"
     path.write_text("\n".join(md) + "\n")
-    (out_dir / "thesis_control.json").write_text(json.dumps({"cases": cases, "thesis": thesis, "quick": quick},
+    (out_dir / "thesis_control.json").write_text(json.dumps({"cases": cases, "thesis": thesis, "quick": quick, "periapsis": periapsis,
+                                                             "lqr_vs_shooting": lqr_vs_shooting},
                                                             indent=1))
     return path
