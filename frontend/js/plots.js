@@ -86,7 +86,7 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
   const data = [];
   const layout = {
     ...BASE_LAYOUT, grid: { rows, columns, pattern: "independent", roworder: "top to bottom", ygap: 0.3, xgap: 0.2 },
-    height: height || Math.max(240, 170 * rows + 60), showlegend: panels.some((p) => p.traces?.length > 1),
+    height: height || Math.max(240, 170 * rows + 60), showlegend: panels.some((p) => p.traces?.length > 1 || p.traces?.some((tr) => tr.legend)),
   };
   if (layout.showlegend) layout.margin = { ...BASE_LAYOUT.margin, t: 40 };
   const x = t.map((v) => v * tAxis.scale);
@@ -99,8 +99,8 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
     if (modes?.length) data.push(...bandTraces(modes, tAxis.scale, xa, ya, range[0], range[1]));
     traces.forEach((tr, j) => data.push({
       type: "scatter", mode: "lines", x, y: tr.y, name: tr.name, xaxis: xa, yaxis: ya,
-      line: { width: 1.3, color: tr.color || COLORS[(panels.length > 1 && traces.length === 1 ? k : j) % COLORS.length] },
-      showlegend: traces.length > 1, legendgroup: tr.name, hovertemplate: `%{y:.6g}<extra>${tr.name}</extra>`,
+      line: { width: 1.3, color: tr.color || COLORS[(panels.length > 1 && traces.length === 1 ? k : j) % COLORS.length], dash: tr.dash || "solid" },
+      showlegend: layout.showlegend && (traces.length > 1 || Boolean(tr.legend)), legendgroup: tr.name, hovertemplate: `%{y:.6g}<extra>${tr.name}</extra>`,
     }));
     const onBottom = k >= panels.length - columns;
     layout[`xaxis${n === 1 ? "" : n}`] = axis(onBottom ? `t [${tAxis.unit}]` : "", n === 1 ? {} : { matches: "x" });
@@ -118,6 +118,24 @@ export function cumulativeDv(t, accelKms2) {
   for (let k = 1; k < t.length; k++) {
     const a0 = norm3(accelKms2[k - 1]), a1 = norm3(accelKms2[k]);
     out.push(out[k - 1] + 0.5 * (a0 + a1) * (t[k] - t[k - 1]) * 1000);
+  }
+  return out;
+}
+
+/**
+ * The Sun-synchronous reference node Ω_ss(t) [deg] the job measured its node error against:
+ * Ω − (Ω − Ω_ss), with the job's ±180° wrap undone so the line is continuous.
+ */
+export function sunSyncReference(raanDeg, nodeErrorDeg) {
+  const out = [];
+  let prev = null;
+  for (let k = 0; k < raanDeg.length; k++) {
+    const a = raanDeg[k], d = nodeErrorDeg[k];
+    if (a === null || d === null || a === undefined || d === undefined) { out.push(null); continue; }
+    let ref = a - d;
+    if (prev !== null) ref -= 360 * Math.round((ref - prev) / 360);
+    out.push(ref);
+    prev = ref;
   }
   return out;
 }
@@ -146,7 +164,7 @@ export function figuresFor(result) {
 
 function lunarFigures(r) {
   const t = r.t_s || [];
-  const tAxis = timeAxis(t.length ? t[t.length - 1] - t[0] : 0, "days");
+  const tAxis = timeAxis(t.length ? t[t.length - 1] - t[0] : 0);  // days for long runs, minutes for a 0.03-day arc
   const modes = mergedModes(r.modes);
   const figs = [];
   const el_ = r.elements || {};
@@ -165,19 +183,37 @@ function lunarFigures(r) {
   if (r.raan_rotating_deg) geo.push({ y: r.raan_rotating_deg, title: "Ω_R rotating node [deg]" });
   if (geo.length) figs.push({ id: "periapsis", nav: "Periapsis & node", title: "Periapsis altitude and rotating-frame node", build: () => historyGrid(t, tAxis, geo, { modes }) });
   const sso = [];
-  if (r.node_error_deg) sso.push({ y: r.node_error_deg, title: "node error [deg]" });
-  if (r.inclination_error_deg) sso.push({ y: r.inclination_error_deg, title: "inclination error [deg]" });
-  if (sso.length) figs.push({ id: "sso", nav: "SSO errors", title: "Errors against the Sun-synchronous polar reference", build: () => historyGrid(t, tAxis, sso, { modes }) });
+  const reference = r.node_error_deg && el_.raan_deg ? sunSyncReference(el_.raan_deg, r.node_error_deg) : null;
+  if (reference) {
+    sso.push({ title: "Ω [deg]", traces: [{ y: el_.raan_deg, name: "Ω node (inertial)", color: COLORS[0] },
+      { y: reference, name: "Ω_ss Sun-synchronous reference", color: "#333", dash: "dash" }] });
+  }
+  if (r.node_error_deg) sso.push({ traces: [{ y: r.node_error_deg, name: "node error Ω − Ω_ss", color: COLORS[1] }], title: "node error [deg]" });
+  if (r.inclination_error_deg) sso.push({ traces: [{ y: r.inclination_error_deg, name: `inclination error i − ${fmt(findInSpec(r.spec, "target_inclination_deg") ?? 90, 6)}°`, color: COLORS[2] }], title: "inclination error [deg]" });
+  if (sso.length) {
+    figs.push({ id: "sso", nav: "SSO errors", title: "Node and inclination against the Sun-synchronous polar reference",
+      note: r.conventions?.node_reference || "", build: () => historyGrid(t, tAxis, sso, { modes }) });
+  }
   if (r.u_rtn_kms2 || r.thrust_N) {
+    const mass = findInSpec(r.spec, "spacecraft_mass_kg");
+    const cap = findInSpec(r.spec, "thrust_max_N");
     figs.push({
-      id: "control", nav: "Control", title: "Control acceleration (RTN) and thrust magnitude",
+      id: "control", nav: "Thrust", title: "Thrust: RTN components and magnitude",
+      note: r.u_rtn_kms2 && mass ? `F = m·u with m = ${fmt(mass, 6)} kg (controller.spacecraft_mass_kg)` : "",
       build: () => {
         const panels = [];
-        if (r.u_rtn_kms2) {
+        if (r.u_rtn_kms2 && mass) {
+          const newtons = (k) => r.u_rtn_kms2.map((u) => (u ? u[k] * 1000 * mass : null));
+          panels.push({ title: "F [N]", traces: [{ y: newtons(0), name: "F_R radial" }, { y: newtons(1), name: "F_T transverse" }, { y: newtons(2), name: "F_N normal" }] });
+        } else if (r.u_rtn_kms2) {
           const mm = (k) => r.u_rtn_kms2.map((u) => (u ? u[k] * 1e6 : null));
           panels.push({ title: "u [mm/s²]", traces: [{ y: mm(0), name: "u_R radial" }, { y: mm(1), name: "u_T transverse" }, { y: mm(2), name: "u_N normal" }] });
         }
-        if (r.thrust_N) panels.push({ title: "|F| [N]", traces: [{ y: r.thrust_N, name: "|F| thrust", color: "#444" }] });
+        if (r.thrust_N) {
+          const traces = [{ y: r.thrust_N, name: "|F| thrust magnitude", color: "#444" }];
+          if (typeof cap === "number") traces.push({ y: t.map(() => cap), name: `thrust cap ${fmt(cap, 4)} N`, color: COLORS[1], dash: "dot" });
+          panels.push({ title: "|F| [N]", traces });
+        }
         return historyGrid(t, tAxis, panels, { modes });
       },
     });
@@ -185,8 +221,9 @@ function lunarFigures(r) {
   if (r.costates) {
     const { names, units } = costateLabels(r);
     figs.push({
-      id: "costates", nav: "Costates", title: "Costates (rotating-frame components)",
-      build: () => historyGrid(t, tAxis, names.map((n, k) => ({ y: column(r.costates, k), title: `${n} [${units[k]}]` })), { columns: 2, modes }),
+      id: "costates", nav: "Costates", title: "Costates λ (rotating-frame components)",
+      note: "left: λ_r (position), right: λ_v (velocity)",
+      build: () => historyGrid(t, tAxis, [0, 3, 1, 4, 2, 5].map((k) => ({ y: column(r.costates, k), title: `${names[k]} [${units[k]}]` })), { columns: 2, modes }),
     });
   }
   const accel = r.u_rotating_kms2 || r.u_rtn_kms2;
@@ -241,22 +278,38 @@ function modeTimeline(modes, tAxis) {
     xaxis: axis(`t [${tAxis.unit}]`), yaxis: axis("mode", { type: "category", automargin: true }) } };
 }
 
+/**
+ * Per-arc convergence of the boundary-value solver. Residuals are scaled by their tolerances
+ * (control/shooting.py), so an arc has converged when its residual is at or below 1 (dotted line).
+ */
 function arcFigure(arcs, tAxis) {
   const data = [];
-  const shown = arcs.length <= 24 ? arcs : arcs.filter((_, k) => k % Math.ceil(arcs.length / 24) === 0);
-  shown.forEach((a, k) => {
+  const step = Math.ceil(arcs.length / 24);
+  const shown = arcs.map((a, k) => [a, k]).filter(([, k]) => k % step === 0 || !arcs[k].converged).slice(0, 40);
+  let maxIter = 1;
+  shown.forEach(([a, k], j) => {
     const h = a.residual_history || [];
-    data.push({ type: "scatter", mode: "lines+markers", x: h.map((_, j) => j), y: h, name: `arc ${arcs.indexOf(a) + 1} (${a.mode})`,
-      line: { width: 1, color: COLORS[k % COLORS.length] }, marker: { size: 4 }, xaxis: "x", yaxis: "y", showlegend: false,
-      hovertemplate: `arc ${arcs.indexOf(a) + 1} ${a.mode}<br>iteration %{x}: residual %{y:.3e}<extra></extra>` });
+    maxIter = Math.max(maxIter, h.length - 1);
+    data.push({ type: "scatter", mode: "lines+markers", x: h.map((_, i) => i), y: h, name: `arc ${k + 1} (${a.mode})`,
+      line: { width: 1, color: a.converged ? COLORS[j % COLORS.length] : "#d1495b", dash: a.converged ? "solid" : "dot" }, marker: { size: 4 },
+      xaxis: "x", yaxis: "y", showlegend: false,
+      hovertemplate: `arc ${k + 1} ${a.mode}${a.converged ? "" : " (not converged)"}<br>iteration %{x}: residual %{y:.3e}<extra></extra>` });
   });
+  data.push({ type: "scatter", mode: "lines", x: [0, maxIter], y: [1, 1], name: "tolerance (scaled residual = 1)", xaxis: "x", yaxis: "y",
+    line: { color: "#333", dash: "dot", width: 1 }, showlegend: false, hoverinfo: "skip" });
   const mid = arcs.map((a) => 0.5 * (a.t0_s + a.t1_s) * tAxis.scale);
-  data.push({ type: "bar", x: mid, y: arcs.map((a) => a.iterations), width: arcs.map((a) => (a.t1_s - a.t0_s) * tAxis.scale * 0.9),
+  data.push({ type: "bar", x: mid, y: arcs.map((a) => a.iterations), width: arcs.map((a) => Math.max((a.t1_s - a.t0_s) * tAxis.scale * 0.9, 0)),
     marker: { color: arcs.map((a) => (a.converged ? "#2e8b57" : "#d1495b")) }, name: "iterations", xaxis: "x2", yaxis: "y2", showlegend: false,
-    hovertemplate: "arc at %{x:.3f} " + tAxis.unit + ": %{y} iterations<extra></extra>" });
-  return { data, layout: { ...BASE_LAYOUT, hovermode: "closest", height: 300, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.12 },
-    xaxis: axis("iteration [–]"), yaxis: axis("residual [–]", { type: "log", exponentformat: "power" }),
-    xaxis2: axis(`arc mid-time [${tAxis.unit}]`), yaxis2: axis("iterations [–] (green: converged, red: not)") } };
+    customdata: arcs.map((a, k) => [k + 1, a.mode, a.converged ? "converged" : "NOT converged", a.wall_s ?? null]),
+    hovertemplate: "arc %{customdata[0]} (%{customdata[1]}) at %{x:.4g} " + tAxis.unit + ": %{y} iterations, %{customdata[2]}, %{customdata[3]:.3g} s<extra></extra>" });
+  const t0 = Math.min(...arcs.map((a) => a.t0_s)) * tAxis.scale, t1 = Math.max(...arcs.map((a) => a.t1_s)) * tAxis.scale;
+  const failed = arcs.filter((a) => !a.converged).length;
+  return { data, layout: { ...BASE_LAYOUT, hovermode: "closest", height: 300, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.14 },
+    annotations: [{ xref: "paper", yref: "paper", x: 1, y: 1.02, xanchor: "right", yanchor: "bottom", showarrow: false, font: { size: 10.5, color: "#5b6878" },
+      text: `${arcs.length - failed} of ${arcs.length} arcs converged (green); ${failed} not (red)` }],
+    xaxis: axis("iteration [–]", { dtick: maxIter <= 10 ? 1 : undefined }), yaxis: axis("scaled residual ‖F‖/tol [–]", { type: "log", exponentformat: "power" }),
+    xaxis2: axis(`t [${tAxis.unit}] (one bar per arc)`, { range: [t0, t1 > t0 ? t1 : t0 + 1] }),
+    yaxis2: axis("iterations [–]", { rangemode: "tozero", dtick: Math.max(...arcs.map((a) => a.iterations)) <= 8 ? 1 : undefined }) } };
 }
 
 function formationFigures(r) {
@@ -380,7 +433,7 @@ export function summaryRows(r, status) {
   const t = r.t_s || [];
   const span = t.length ? t[t.length - 1] - t[0] : 0;
   if (r.status && r.status !== "succeeded") rows.push(["status", r.status]);
-  rows.push(["span", span >= 86400 ? `${fmt(span / 86400, 5)} days` : `${fmt(span, 5)} s`]);
+  rows.push(["span", span >= 86400 ? `${fmt(span / 86400, 5)} days` : `${fmt(span, 5)} s (${fmt(span / 86400, 3)} d)`]);
   rows.push(["samples", `${t.length} (plotted)`]);
   const last = (a) => (a && a.length ? a[a.length - 1] : null);
   if (r.periapsis_alt_km) rows.push(["end periapsis alt.", `${fmt(last(r.periapsis_alt_km), 5)} km`]);
@@ -392,6 +445,7 @@ export function summaryRows(r, status) {
   if (typeof r.thrust_mean_N === "number") rows.push(["mean thrust", `${fmt(r.thrust_mean_N, 4)} N`]);
   if (typeof r.thrust_max_N === "number") rows.push(["max thrust", `${fmt(r.thrust_max_N, 4)} N`]);
   if (r.arcs?.length) rows.push(["arcs converged", `${r.arcs.filter((a) => a.converged).length} / ${r.arcs.length}`]);
+  if (typeof r.summary?.iterations_mean === "number") rows.push(["mean iterations", `${fmt(r.summary.iterations_mean, 3)} per arc`]);
   if (r.budget?.dv_gimballed_ms !== undefined) rows.push(["Δv gimballed", `${fmt(r.budget.dv_gimballed_ms, 5)} m/s`]);
   if (r.budget?.thrust_max_N !== undefined) rows.push(["peak thrust", `${fmt(r.budget.thrust_max_N, 4)} N`]);
   if (r.geometry?.range_max_m !== undefined) rows.push(["range", `${fmt(r.geometry.range_min_m, 4)} … ${fmt(r.geometry.range_max_m, 4)} m`]);
@@ -423,10 +477,12 @@ export async function renderResult(container, result, { status = null, onFirst }
       [...new Set(modes.map((m) => m.mode))].map((m) => el("span", { class: "mode-chip" }, el("i", { style: `background:${modeColor(m).replace(/[\d.]+\)$/, "0.6)")}` }), document.createTextNode(m)))));
   }
   const figs = figuresFor(result);
-  const nav = el("nav", { class: "figure-nav", "aria-label": "figures" }, figs.map((f) => el("a", { href: `#plot-${f.id}`, text: f.nav || f.title })));
+  // figure index: jumps within the results panel (keeps the page's #job=... hash, so a reload reopens the job)
+  const jump = (ev, id) => { ev.preventDefault(); const p = document.getElementById(`plot-${id}`); p?.scrollIntoView({ block: "start" }); p?.focus({ preventScroll: true }); };
+  const nav = el("nav", { class: "figure-nav", "aria-label": "figures" }, figs.map((f) => el("a", { href: `#plot-${f.id}`, text: f.nav || f.title, onclick: (ev) => jump(ev, f.id) })));
   container.append(nav);
   const cards = figs.map((f) => {
-    const plot = el("div", { class: "plot", id: `plot-${f.id}`, "data-figure": f.id, role: "img", "aria-label": f.title });
+    const plot = el("div", { class: "plot", id: `plot-${f.id}`, "data-figure": f.id, role: "img", "aria-label": f.title, tabindex: "-1" });
     const card = el("section", { class: "figure-card", "aria-labelledby": `title-${f.id}` },
       el("header", {}, el("h3", { id: `title-${f.id}`, text: f.title }), f.note ? el("span", { class: "figure-note", text: f.note }) : null), plot);
     container.append(card);
@@ -437,6 +493,7 @@ export async function renderResult(container, result, { status = null, onFirst }
   for (let k = 0; k < cards.length; k++) {
     const { f, plot } = cards[k];
     const fig = f.build();
+    if (fig.layout.height && fig.layout.height < 200) plot.style.minHeight = `${fig.layout.height}px`;  // a short timeline keeps no blank space
     await Plotly.newPlot(plot, fig.data, fig.layout, PLOT_CONFIG);
     plot.dataset.rendered = "true";
     if (k === 0) {

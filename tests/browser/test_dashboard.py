@@ -8,7 +8,6 @@ forked, a formation result, a sweep overlaid in the compare view, cancel, keyboa
 
 from __future__ import annotations
 
-import io
 import json
 import math
 from urllib.parse import urlparse
@@ -17,43 +16,11 @@ import httpx
 import pytest
 
 from tests.browser.conftest import VIEWPORT, Recorder, write_timings
+from tests.browser.helpers import canvas_is_drawn, click_run, field, pick_preset, plot_info, wait_finished
 
 PRESET = "thesis-fig-3.10-105d"  # 25x25, Earth and Sun; shortened to 50 days below
 RUN_DAYS = 50
 RUN_STEP_S = 600  # 7201 samples, plotted as 5000
-
-
-def field(page, path: str):
-    return page.locator(f'.field[data-path="{path}"]')
-
-
-def pick_preset(page, name: str) -> None:
-    page.select_option("#preset-select", name)
-    page.wait_for_function("name => document.querySelector('#preset-meta').textContent.length > 0", arg=name)
-
-
-def click_run(page) -> None:
-    """Presses Run with the progress bar's status cleared, so waiting sees this job and not the last."""
-    page.evaluate("document.querySelector('#progress').dataset.status = ''")
-    page.click("#run-button")
-
-
-def wait_finished(page, timeout_ms: int = 120_000) -> str:
-    page.wait_for_function(
-        "() => ['succeeded', 'failed', 'cancelled'].includes(document.querySelector('#progress').dataset.status)",
-        timeout=timeout_ms,
-    )
-    return page.get_attribute("#progress", "data-status")
-
-
-def plot_info(page, plot_id: str) -> dict:
-    return page.evaluate(
-        """id => { const p = document.getElementById(id); const L = p._fullLayout;
-           const axes = Object.keys(L).filter(k => /^[xy]axis\\d*$/.test(k)).sort();
-           return { traces: p.data.map(t => ({ name: t.name, type: t.type, n: (t.x || []).length, fill: t.fill || null })),
-                    titles: Object.fromEntries(axes.map(k => [k, L[k].title && L[k].title.text])) }; }""",
-        plot_id,
-    )
 
 
 def test_editor_is_generated_from_the_schema(editor, server):
@@ -175,16 +142,6 @@ def test_element_histories_are_plotted_with_units(editor, finished_run):
     assert not editor.errors
 
 
-def _canvas_is_drawn(png: bytes) -> tuple[int, float]:
-    from PIL import Image
-
-    img = Image.open(io.BytesIO(png)).convert("RGB")
-    colors = img.getcolors(maxcolors=1 << 20) or []
-    background = max(colors)[1]
-    covered = sum(n for n, c in colors if max(abs(a - b) for a, b in zip(c, background)) > 24) / (img.width * img.height)
-    return len(colors), covered
-
-
 def test_3d_view_plays_the_scene_recording(editor, finished_run, server):
     page = editor.page
     page.click("#tab-3d")
@@ -198,7 +155,7 @@ def test_3d_view_plays_the_scene_recording(editor, finished_run, server):
     page.wait_for_timeout(3000)  # the recording downloads, decodes and starts playing
     box = frame.evaluate("(() => { const cs = [...document.querySelectorAll('canvas')].map(c => [c.width, c.height]); return cs.sort((a, b) => b[0] * b[1] - a[0] * a[1])[0]; })()")
     assert box[0] > 400 and box[1] > 300
-    n_colors, covered = _canvas_is_drawn(frame_el.screenshot())
+    n_colors, covered = canvas_is_drawn(frame_el.screenshot())
     assert n_colors > 50 and covered > 0.02, (n_colors, covered)
     editor.shot("07_3d_view")
     page.click("#tab-results")

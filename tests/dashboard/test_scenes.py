@@ -181,3 +181,54 @@ def test_downsample_indices_keep_the_ends(n, m):
     idx = scenes.downsample_indices(n, m)
     assert idx[0] == 0 and idx[-1] == n - 1
     assert len(idx) == min(n, m) and np.all(np.diff(idx) > 0)
+
+
+# --- a real control result (thesis Table 5.1 node-only, 0.03 day) --------------------------------
+
+
+@pytest.fixture(scope="module")
+def control():
+    from orbitdeck.jobs.presets import load_preset
+    from orbitdeck.jobs.runner import run_job
+
+    result = run_job(load_preset("thesis-table-5.1-node-only"))
+    assert result["status"] == "succeeded", result["status"]
+    return result, decode(scenes.scene_recording(result))
+
+
+def test_control_scene_trail_is_coloured_by_the_jobs_thrust_magnitude(control):
+    result, payload = control
+    t, thrust = np.asarray(result["t_s"]), np.asarray(result["thrust_N"])
+    seg = created(payload, "/rotating_frame/trail")["props"]["points"].reshape(-1, 2, 3)
+    colors = created(payload, "/rotating_frame/trail")["props"]["colors"].reshape(-1, 2, 3)
+    r = np.asarray(result["r_rotating_km"]) / scenes.KM_PER_UNIT
+    # under one revolution: every output sample drawn, one segment per interval, coloured at its mid-time
+    assert len(seg) == len(t) - 1 and np.allclose(seg[:, 0], r[:-1], atol=1e-5)
+    expected = scenes.colormap(np.interp(0.5 * (t[:-1] + t[1:]), t, thrust), 0.0, thrust.max())
+    assert np.abs(colors[:, 0].astype(int) - expected.astype(int)).max() <= 1
+    # the node-only thrust rises from ~0 to its peak mid-arc and falls again (thesis Fig 5.1): both ends of the map are used
+    assert colors[:, 0, 0].max() > 200 and colors[:, 0, 0].min() < 80
+    legend = created(payload, "/legend")["props"]["text"]
+    assert f"thrust 0 … {thrust.max():.4g} N" in legend and f"{result['thrust_max_N']:.4g}" in legend
+
+
+def test_control_scene_arrows_follow_the_jobs_control_direction(control):
+    result, payload = control
+    arrows = created(payload, "/rotating_frame/thrust_vectors")["props"]["points"].reshape(-1, 2, 3)
+    r = np.asarray(result["r_rotating_km"]) / scenes.KM_PER_UNIT
+    u = np.asarray(result["u_rotating_kms2"])
+    mag = np.linalg.norm(u, axis=1)
+    assert 10 < len(arrows) <= len(r)
+    for start, tip in arrows:
+        k = int(np.argmin(np.linalg.norm(r - start, axis=1)))
+        assert np.linalg.norm(r[k] - start) < 1e-5
+        d = tip - start
+        assert np.dot(d, u[k]) / (np.linalg.norm(d) * mag[k]) == pytest.approx(1.0, abs=1e-5)
+        assert np.linalg.norm(d) == pytest.approx(0.25 * mag[k] / mag.max(), rel=1e-4)  # length ∝ |u|
+    # node-only control is out of plane: arrows are (nearly) along the orbit normal
+    h = np.cross(np.asarray(result["r_rotating_km"]), np.asarray(result["v_rotating_kms"]))
+    k = int(np.argmax(mag))
+    assert abs(np.dot(u[k], h[k])) / (mag[k] * np.linalg.norm(h[k])) > 0.95
+    labels = [m["updates"]["text"] for _, m in updates(payload, "/spacecraft/time", "SceneNodeUpdateMessage") if "text" in m["updates"]]
+    shown = [float(x.split("|F| = ")[1].split(" N")[0]) for x in labels]  # the playback label's thrust, per frame
+    assert max(shown) <= result["thrust_max_N"] + 1e-4 and max(shown) > 0.95 * result["thrust_max_N"]

@@ -131,8 +131,11 @@ def _arrow_indices(mag: np.ndarray, count: int) -> np.ndarray:
     return idx[mag[idx] > 0.01 * mag.max()]
 
 
-def _format_days(t_s: float) -> str:
-    return f"t = {t_s / 86400.0:.3f} d"
+def _format_time(t_s: float, span_s: float) -> str:
+    """Mission time for the playback label: days for runs of a day or more, minutes for short arcs."""
+    if span_s >= 86400.0:
+        return f"t = {t_s / 86400.0:.3f} d"
+    return f"t = {t_s / 60.0:.1f} min"
 
 
 # --- lunar scene ---------------------------------------------------------------------------
@@ -313,7 +316,16 @@ def _lunar_scene(server, result: dict) -> bytes:
             body_arrows[name] = (arrow, label, d, length)
 
     camera_distance = max(2.2 * radius_max, 4.5)
-    server.initial_camera.position = (camera_distance * 0.8, -camera_distance * 0.7, camera_distance * 0.45)
+    r_view = frames[shown][0]
+    if len(revs) == 1 and len(r_view) > 2:
+        # less than a revolution (a short control arc): look at the arc from outside it, a little
+        # off its plane, so the trail and out-of-plane thrust arrows are not hidden behind the Moon
+        mid = r_view[len(r_view) // 2]
+        normal = np.cross(r_view[0], r_view[-1] if np.linalg.norm(np.cross(r_view[0], r_view[-1])) > 0 else r_view[1])
+        direction = mid / np.linalg.norm(mid) + 0.6 * normal / np.linalg.norm(normal)
+        server.initial_camera.position = tuple(camera_distance * direction / np.linalg.norm(direction))
+    else:
+        server.initial_camera.position = (camera_distance * 0.8, -camera_distance * 0.7, camera_distance * 0.45)
     server.initial_camera.look_at = (0.0, 0.0, 0.0)
     server.initial_camera.far = 50.0 * camera_distance
 
@@ -321,7 +333,8 @@ def _lunar_scene(server, result: dict) -> bytes:
     per_rev = int(np.median([b - a for a, b in revolution_ranges(r_anim[:, 2])])) if len(revs) > 1 else n
     serializer = server.get_scene_serializer()
     marker = scene.add_icosphere("/spacecraft", radius=0.035, color=(235, 40, 80), position=tuple(r_anim[0]))
-    time_label = scene.add_label("/spacecraft/time", _format_days(t[0]), position=(0.05, 0.0, 0.05))
+    span_s = float(t[-1] - t[0])
+    time_label = scene.add_label("/spacecraft/time", _format_time(0.0, span_s), position=(0.05, 0.0, 0.05))
     tail = scene.add_line_segments(
         "/current_revolution", _segments(r_anim[:2]), colors=(235, 40, 80), thickness=3.0, thickness_units="screen"
     )
@@ -334,7 +347,7 @@ def _lunar_scene(server, result: dict) -> bytes:
     u_max = float(np.linalg.norm(u_anim, axis=1).max()) if u_anim is not None else 0.0
     for k in downsample_indices(n, ANIMATION_FRAMES):
         marker.position = tuple(r_anim[k])
-        text = _format_days(t[k] - t[0])
+        text = _format_time(t[k] - t[0], span_s)
         if thrust is not None:
             text += f"   |F| = {thrust[k]:.4f} N"
         time_label.text = text

@@ -1,0 +1,75 @@
+"""Page helpers shared by the browser tests (the editor's fields, running a job, reading a plotly figure)."""
+
+from __future__ import annotations
+
+import io
+
+
+def field(page, path: str):
+    return page.locator(f'.field[data-path="{path}"]')
+
+
+def pick_preset(page, name: str) -> None:
+    page.select_option("#preset-select", name)
+    page.wait_for_function("name => document.querySelector('#preset-meta').textContent.length > 0", arg=name)
+
+
+def click_run(page) -> None:
+    """Presses Run with the progress bar's status cleared, so waiting sees this job and not the last."""
+    page.evaluate("document.querySelector('#progress').dataset.status = ''")
+    page.click("#run-button")
+
+
+def wait_finished(page, timeout_ms: int = 120_000) -> str:
+    page.wait_for_function(
+        "() => ['succeeded', 'failed', 'cancelled'].includes(document.querySelector('#progress').dataset.status)",
+        timeout=timeout_ms,
+    )
+    return page.get_attribute("#progress", "data-status")
+
+
+def plot_info(page, plot_id: str) -> dict:
+    """Traces (name, type, length) and axis titles of the plotly figure in element ``plot_id``."""
+    return page.evaluate(
+        """id => { const p = document.getElementById(id); const L = p._fullLayout;
+           const axes = Object.keys(L).filter(k => /^[xy]axis\\d*$/.test(k)).sort();
+           return { traces: p.data.map(t => ({ name: t.name, type: t.type, n: (t.x || []).length, fill: t.fill || null })),
+                    titles: Object.fromEntries(axes.map(k => [k, L[k].title && L[k].title.text])) }; }""",
+        plot_id,
+    )
+
+
+def trace_data(page, plot_id: str, name: str) -> dict:
+    """{x, y} of the trace called ``name`` in figure ``plot_id``."""
+    return page.evaluate(
+        "([id, name]) => { const t = document.getElementById(id).data.find(t => t.name === name); return t ? { x: t.x, y: t.y } : null; }",
+        [plot_id, name],
+    )
+
+
+def canvas_is_drawn(png: bytes) -> tuple[int, float]:
+    """(number of colours, fraction of pixels away from the background colour) of a screenshot."""
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png)).convert("RGB")
+    colors = img.getcolors(maxcolors=1 << 20) or []
+    background = max(colors)[1]
+    covered = sum(n for n, c in colors if max(abs(a - b) for a, b in zip(c, background)) > 24) / (img.width * img.height)
+    return len(colors), covered
+
+
+CLIPPED_TEXT_JS = """id => {
+  // every text of the figure (tick labels, axis titles, legend, annotations) inside the figure's box
+  const p = document.getElementById(id); const box = p.getBoundingClientRect(); const out = [];
+  for (const t of p.querySelectorAll('svg text')) {
+    const r = t.getBoundingClientRect();
+    if (!t.textContent.trim() || r.width === 0) continue;
+    if (r.left < box.left - 1 || r.right > box.right + 1 || r.top < box.top - 1 || r.bottom > box.bottom + 1) out.push(t.textContent);
+  }
+  return out;
+}"""
+
+
+def clipped_texts(page, plot_id: str) -> list[str]:
+    """Texts of a figure drawn (partly) outside its own box, i.e. cut off."""
+    return page.evaluate(CLIPPED_TEXT_JS, plot_id)
