@@ -33,8 +33,23 @@ export const SCALARS = {
   final_node_error_deg: { label: "final node error [deg]", get: (r) => last(r.node_error_deg) },
   final_inclination_error_deg: { label: "final inclination error [deg]", get: (r) => last(r.inclination_error_deg) },
   thrust_mean_N: { label: "mean thrust [N]", get: (r) => r.thrust_mean_N ?? null },
+  thrust_max_N: { label: "max thrust [N]", get: (r) => r.thrust_max_N ?? null },
+  max_node_error_deg: { label: "max |node error| [deg]", get: (r) => (r.node_error_deg?.length ? Math.max(...r.node_error_deg.map(Math.abs)) : null) },
   final_periapsis_alt_km: { label: "final periapsis altitude [km]", get: (r) => last(r.periapsis_alt_km) },
 };
+
+/** Several outcomes drawn together against the swept parameter (one axis, shared unit): key -> {label, parts}. */
+export const SCALAR_GROUPS = {
+  thrust_mean_max_N: { label: "mean and max thrust [N]", parts: ["thrust_mean_N", "thrust_max_N"] },
+};
+
+/** [{key, label, get}] drawn for a scalar choice (a SCALARS key or a SCALAR_GROUPS key). */
+export function scalarSeries(choice) {
+  if (SCALAR_GROUPS[choice]) return SCALAR_GROUPS[choice].parts.map((k) => ({ key: k, ...SCALARS[k] }));
+  return SCALARS[choice] ? [{ key: choice, ...SCALARS[choice] }] : [];
+}
+
+export function scalarLabel(choice) { return (SCALAR_GROUPS[choice] || SCALARS[choice])?.label || choice; }
 
 export function availableQuantities(results) {
   return Object.entries(QUANTITIES).filter(([, q]) => results.some((r) => Array.isArray(q.get(r)))).map(([k, q]) => ({ key: k, label: q.label }));
@@ -47,7 +62,7 @@ export function availableQuantities(results) {
 export function compareFigure(entries, quantity, { paramLabel = "parameter", scalar = "dv_ms" } = {}) {
   const q = QUANTITIES[quantity];
   const spans = entries.map((e) => { const t = e.result.t_s || []; return t.length ? t[t.length - 1] - t[0] : 0; });
-  const tAxis = timeAxis(Math.max(0, ...spans), entries.some((e) => "elements" in e.result) ? "days" : undefined);
+  const tAxis = timeAxis(Math.max(0, ...spans));
   const withParams = entries.every((e) => typeof e.param === "number");
   const data = entries.map((e, k) => ({
     type: "scatter", mode: "lines", x: (e.result.t_s || []).map((t) => t * tAxis.scale), y: q.get(e.result) || [],
@@ -61,16 +76,20 @@ export function compareFigure(entries, quantity, { paramLabel = "parameter", sca
     yaxis: { title: { text: q.label }, gridcolor: "#e3e8ee", showline: true, automargin: true, exponentformat: "power" },
   };
   if (withParams) {
-    const s = SCALARS[scalar];
-    const points = entries.map((e) => ({ x: e.param, y: s.get(e.result) })).filter((p) => p.y !== null).sort((a, b) => a.x - b.x);
-    data.push({ type: "scatter", mode: "lines+markers", x: points.map((p) => p.x), y: points.map((p) => p.y), name: s.label,
-      xaxis: "x2", yaxis: "y2", marker: { size: 7, color: "#222" }, line: { color: "#222", width: 1 }, showlegend: false,
-      hovertemplate: `${paramLabel} = %{x:.6g}: %{y:.6g}<extra></extra>` });
+    const series = scalarSeries(scalar);
+    series.forEach((sc, j) => {
+      const points = entries.map((e) => ({ x: e.param, y: sc.get(e.result) })).filter((p) => p.y !== null && p.y !== undefined).sort((a, b) => a.x - b.x);
+      const color = j === 0 ? "#222" : "#d1495b";
+      data.push({ type: "scatter", mode: "lines+markers", x: points.map((p) => p.x), y: points.map((p) => p.y), name: sc.label,
+        xaxis: "x2", yaxis: "y2", marker: { size: 7, color, symbol: j === 0 ? "circle" : "diamond" }, line: { color, width: 1, dash: j === 0 ? "solid" : "dash" },
+        showlegend: series.length > 1, legendgroup: "outcomes", hovertemplate: `${paramLabel} = %{x:.6g}: %{y:.6g}<extra>${sc.label}</extra>` });
+    });
+    const xs = entries.map((e) => e.param).filter((x) => x > 0).sort((a, b) => a - b);
     layout.grid = { rows: 1, columns: 2, pattern: "independent", xgap: 0.16 };
     layout.xaxis.domain = [0, 0.55];
     layout.xaxis2 = { title: { text: paramLabel }, gridcolor: "#e3e8ee", showline: true, automargin: true, domain: [0.66, 1],
-      type: points.length > 2 && points[0].x > 0 && points[points.length - 1].x / points[0].x > 50 ? "log" : "linear" };
-    layout.yaxis2 = { title: { text: s.label }, gridcolor: "#e3e8ee", showline: true, automargin: true, anchor: "x2" };
+      type: xs.length > 2 && xs.length === entries.length && xs[xs.length - 1] / xs[0] > 50 ? "log" : "linear" };
+    layout.yaxis2 = { title: { text: scalarLabel(scalar) }, gridcolor: "#e3e8ee", showline: true, automargin: true, anchor: "x2", exponentformat: "power", rangemode: "tozero" };
   }
   return { data, layout };
 }

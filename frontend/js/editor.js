@@ -6,7 +6,7 @@ import { SpecForm, el } from "./schema_form.js";
 import { jobIds, sweepIds, watchJob, when, runSeconds, ACTIVE } from "./jobs.js";
 import { loadResult, showError, warmUpPlotly, PLOT_POINTS } from "./results_view.js";
 import { showScene, clearScene } from "./viewer3d.js";
-import { availableQuantities, drawCompare, scalarTable, QUANTITIES, SCALARS } from "./compare.js";
+import { availableQuantities, drawCompare, scalarTable, scalarLabel, QUANTITIES, SCALARS, SCALAR_GROUPS } from "./compare.js";
 import { fmt } from "./units.js";
 
 const $ = (id) => document.getElementById(id);
@@ -302,7 +302,7 @@ async function compare() {
         if (!ok.has(ids[k])) continue;
         const params = sweep.parameters?.[k] || {};
         const [path, value] = Object.entries(params)[0] || ["", null];
-        paramLabel = path || paramLabel;
+        paramLabel = sweepParamLabel(path) || paramLabel;
         entries.push({ label: path ? `${path.split(".").pop()} = ${fmt(value, 6)}` : ids[k], result: await cachedResult(ids[k]), param: typeof value === "number" ? value : undefined });
       }
     } else {
@@ -312,15 +312,23 @@ async function compare() {
   if (!entries.length) { msg.textContent = sweepId ? "No finished jobs in this sweep yet." : "Tick at least one finished job (or choose a sweep)."; return; }
   const qs = availableQuantities(entries.map((e) => e.result));
   const qSel = $("compare-quantity");
-  const wanted = qSel.value;
+  const wanted = state.preferQuantity || qSel.value;
+  state.preferQuantity = null;
   qSel.replaceChildren(...qs.map((q) => el("option", { value: q.key, text: q.label })));
   qSel.value = qs.some((q) => q.key === wanted) ? wanted : qs[0]?.key;
   if (!qSel.value) { msg.textContent = "These results have no common history to overlay."; return; }
   $("compare-card").hidden = false;
-  $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId.slice(0, 12)}; right: ${SCALARS[$("compare-scalar").value].label} vs ${paramLabel}` : ""}`;
+  $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId.slice(0, 12)}; right: ${scalarLabel($("compare-scalar").value)} vs ${paramLabel}` : ""}`;
   await drawCompare($("compare-plot"), entries, qSel.value, { paramLabel, scalar: $("compare-scalar").value });
   $("compare-table").replaceChildren(scalarTable(entries));
   msg.textContent = `${entries.length} job${entries.length > 1 ? "s" : ""} overlaid.`;
+}
+
+/** "controller.weights.w3 [–]": a swept path with its unit, as the sweep picker names it. */
+function sweepParamLabel(path) {
+  if (!path) return "";
+  const option = [...$("sweep-path").options].find((o) => o.value === path);
+  return option ? option.textContent : path;
 }
 
 function refreshSweepPaths() {
@@ -346,8 +354,14 @@ async function runSweep() {
   const errors = state.form.validate();
   if (errors.length) { hint.textContent = `Fix the scenario first: ${errors[0].path}: ${errors[0].msg}`; hint.classList.add("error"); return; }
   hint.classList.remove("error");
+  delete $("compare-plot").dataset.rendered;  // set again when this sweep's overlay is drawn
+  const base = state.form.get();
+  if (base.kind === "control") {  // a controller study: overlay the thrust, and its mean and peak against the parameter
+    state.preferQuantity = "thrust_N";  // applied when the sweep's results arrive (the quantity list follows the results)
+    $("compare-scalar").value = "thrust_mean_max_N";
+  }
   try {
-    const s = await api.submitSweep({ base: state.form.get(), path, values });
+    const s = await api.submitSweep({ base, path, values });
     sweepIds.add(s.id);
     for (const id of s.job_ids || []) jobIds.add(id);
     await refreshSweeps();
@@ -481,7 +495,8 @@ async function start() {
   $("kind-select").replaceChildren(...[...state.form.kinds.keys()].map((k) => el("option", { value: k, text: k })));
   fillPresets();
   $("compare-quantity").replaceChildren(...Object.entries(QUANTITIES).map(([k, q]) => el("option", { value: k, text: q.label })));
-  $("compare-scalar").replaceChildren(...Object.entries(SCALARS).map(([k, q]) => el("option", { value: k, text: q.label })));
+  $("compare-scalar").replaceChildren(...Object.entries(SCALARS).map(([k, q]) => el("option", { value: k, text: q.label })),
+    ...Object.entries(SCALAR_GROUPS).map(([k, q]) => el("option", { value: k, text: q.label })));
   refreshSaved();
   refreshSweeps();
 

@@ -22,6 +22,7 @@ export function recordTiming(name, ms) {
  */
 export async function loadResult(container, fetchResult, { status } = {}) {
   purgePlots(container);
+  delete container.dataset.rendered;  // set again once this result's figures are all drawn
   container.replaceChildren(el("p", { class: "empty", text: "Loading the result…" }));
   delete document.body.dataset.firstPlotMs;
   const t0 = performance.now();

@@ -205,3 +205,49 @@ def test_control_views_readable_at_1280x800_and_by_keyboard(page):
     top = pg.evaluate("document.getElementById('plot-control').getBoundingClientRect().top")
     assert 0 <= top < VIEWPORT["height"] - 200
     page.shot("29_keyboard_jump_to_thrust")
+
+
+W3_VALUES = [1, 3, 7, 12, 20]  # thesis Figs 5.4-5.8: the node-only case study in the control weight w3
+
+
+def test_w3_case_study_as_one_compare_figure(page, server):
+    """The thesis' w3 study from the editor's sweep form: thrust histories per w3 and mean/max thrust vs w3."""
+    pg = page.page
+    pick_preset(pg, NODE_ONLY)
+    pg.click("#tab-compare")
+    pg.select_option("#sweep-path", "controller.weights.w3")
+    pg.fill("#sweep-values", ", ".join(str(v) for v in W3_VALUES))
+    with pg.expect_response(lambda r: r.url.endswith("/api/sweeps") and r.request.method == "POST") as resp:
+        pg.click("#sweep-run")
+    sweep_id = resp.value.json()["id"]
+    pg.wait_for_function(
+        "n => { const p = document.getElementById('compare-plot'); return p.dataset.rendered === 'true' && p.data.filter(t => t.xaxis === 'x').length === n; }",
+        arg=len(W3_VALUES), timeout=120_000,
+    )
+    sweep = httpx.get(f"{server}/api/sweeps/{sweep_id}", timeout=10).json()
+    children = [httpx.get(f"{server}/api/jobs/{j}/result", timeout=30).json() for j in sweep["job_ids"]]
+    w3 = [p["controller.weights.w3"] for p in sweep["parameters"]]
+    assert w3 == W3_VALUES and all(c["status"] == "succeeded" for c in children)
+    info = plot_info(pg, "compare-plot")
+    lines = [t["name"] for t in info["traces"][: len(W3_VALUES)]]
+    assert lines == [f"w3 = {v}" for v in W3_VALUES]
+    assert info["titles"]["yaxis"] == "|F| thrust [N]" and info["titles"]["xaxis"] == "t [min]"
+    assert info["titles"]["xaxis2"].startswith("controller.weights.w3") and info["titles"]["yaxis2"] == "mean and max thrust [N]"
+    for v, child in zip(W3_VALUES, children):
+        assert trace_data(pg, "compare-plot", f"w3 = {v}")["y"] == pytest.approx(child["thrust_N"], rel=1e-12)
+    mean = trace_data(pg, "compare-plot", "mean thrust [N]")
+    peak = trace_data(pg, "compare-plot", "max thrust [N]")
+    assert mean["x"] == W3_VALUES and peak["x"] == W3_VALUES
+    assert mean["y"] == pytest.approx([c["thrust_mean_N"] for c in children], rel=1e-12)
+    assert peak["y"] == pytest.approx([c["thrust_max_N"] for c in children], rel=1e-12)
+    # a heavier control weight buys less thrust (thesis §5.1): both curves fall monotonically
+    assert all(a > b for a, b in zip(mean["y"], mean["y"][1:])) and all(a > b for a, b in zip(peak["y"], peak["y"][1:]))
+    assert all(m < p for m, p in zip(mean["y"], peak["y"]))
+    assert "mean and max thrust [N] vs controller.weights.w3" in pg.inner_text("#compare-title")
+    assert clipped_texts(pg, "compare-plot") == []
+    assert pg.locator("#compare-table tbody tr").count() == len(W3_VALUES)
+    pg.locator("#compare-card").scroll_into_view_if_needed()
+    page.shot("30_w3_case_study_compare")
+    pg.locator("#compare-card").screenshot(path=str(page.artifacts / "31_w3_case_study_figure.png"))
+    pg.click("#tab-results")
+    assert not page.errors

@@ -235,7 +235,7 @@ def test_sweep_overlaid_in_the_compare_view(editor):
     info = plot_info(page, "compare-plot")
     names = [t["name"] for t in info["traces"][:2]]
     assert names == ["duration_days = 1", "duration_days = 2"]
-    assert info["titles"]["yaxis"] == "periapsis altitude [km]" and info["titles"]["xaxis2"] == "duration_days"
+    assert info["titles"]["yaxis"] == "periapsis altitude [km]" and info["titles"]["xaxis2"] == "duration_days [days]"
     assert info["titles"]["yaxis2"] == "final periapsis altitude [km]"
     # a 1-day run is the first day of the 2-day run: same start, same history where they overlap
     first = page.evaluate("document.getElementById('compare-plot').data.slice(0, 2).map(t => t.y[0])")
