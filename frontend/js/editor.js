@@ -8,6 +8,7 @@ import { loadResult, showError, warmUpPlotly, PLOT_POINTS } from "./results_view
 import { showScene, clearScene } from "./viewer3d.js";
 import { availableQuantities, drawCompare, scalarTable, scalarLabel, QUANTITIES, SCALARS, SCALAR_GROUPS } from "./compare.js";
 import { fmt } from "./units.js";
+import { drawPreview } from "./preview.js";
 
 const $ = (id) => document.getElementById(id);
 const META_KEYS = ["title", "source", "notes"];
@@ -58,8 +59,30 @@ function loadSpec(spec, { source = "" } = {}) {
   state.form.render(kind, stripMeta(spec));
   refreshSweepPaths();
   saveDraft();
+  schedulePreview();
   if (source) setMessage(source);
 }
+
+/** Redraws the initial-orbit preview soon (coalescing keystrokes); only while its tab is shown. */
+function schedulePreview() {
+  state.previewDirty = true;
+  if ($("panel-preview").hidden || !state.form) return;
+  const plot = $("preview-plot");
+  const seq = (state.previewSeq = (state.previewSeq || 0) + 1);
+  plot.dataset.pending = "true";  // cleared when the latest edit is drawn (tests wait on it)
+  clearTimeout(state.previewTimer);
+  state.previewTimer = setTimeout(async () => {
+    state.previewDirty = false;
+    try {
+      await drawPreview(plot, $("preview-facts"), $("preview-message"), state.form.get());
+    } catch (err) {
+      $("preview-message").textContent = `No preview: ${err.message}`;
+    }
+    if (seq === state.previewSeq) plot.dataset.pending = "false";
+  }, 120);
+}
+
+function formChanged() { saveDraft(); schedulePreview(); }
 
 function saveDraft() {
   try { localStorage.setItem(DRAFT_KEY, JSON.stringify(state.form.get())); } catch { /* storage full or off */ }
@@ -393,6 +416,7 @@ function selectTab(id) {
     $(tab.getAttribute("aria-controls")).hidden = !on;
   }
   if (id === "tab-3d") mountScene();
+  if (id === "tab-preview" && state.previewDirty) schedulePreview();
   if (id === "tab-jobs") refreshJobs();
 }
 
@@ -423,7 +447,7 @@ function wire() {
     const carried = Object.fromEntries(Object.entries(old).filter(([k]) => k in props && k !== "kind"));
     state.form.render(kind, carried);
     refreshSweepPaths();
-    saveDraft();
+    formChanged();
   });
   $("run-button").addEventListener("click", run);
   $("validate-button").addEventListener("click", () => {
@@ -491,7 +515,7 @@ async function start() {
     $("spec-form").replaceChildren(el("div", { class: "error-box", text: `Could not load the job schema: ${err.message}` }));
     return;
   }
-  state.form = new SpecForm($("spec-form"), schema, { onChange: saveDraft });
+  state.form = new SpecForm($("spec-form"), schema, { onChange: formChanged });
   $("kind-select").replaceChildren(...[...state.form.kinds.keys()].map((k) => el("option", { value: k, text: k })));
   fillPresets();
   $("compare-quantity").replaceChildren(...Object.entries(QUANTITIES).map(([k, q]) => el("option", { value: k, text: q.label })));
@@ -519,6 +543,7 @@ async function start() {
   const m = location.hash.match(/job=([\w-]+)/);
   const ids = jobIds.all();
   if (m) openResult(m[1]);
+  else selectTab("tab-preview");  // nothing to show yet: the orbit being edited
   const active = ids.find((id) => ACTIVE.has(state.statuses.get(id)?.status));
   if (active) follow(active, jobLabel(state.statuses.get(active), active));
   document.body.dataset.ready = "true";
