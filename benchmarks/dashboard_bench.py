@@ -10,6 +10,10 @@ page and its shared page REPEATS times each (a fresh page each time). Printed me
 - all plots:  parsed JSON -> every figure drawn;
 - scene:      GET .../scene.viser (first request builds and caches the recording; median of the rest).
 
+The same page timings are then taken for a control result: the in-plane hold preset (scheduled
+A-node / B arcs) over 10 days, sampled every 600 s (1441 samples, ~490 arcs and mode switches:
+eight figures with mode bands, costates and per-arc convergence).
+
 Run: ``python3 benchmarks/dashboard_bench.py`` (about a minute). Needs /usr/bin/chromium and
 the playwright package (the test extra).
 """
@@ -58,11 +62,11 @@ def start_service(root: Path) -> tuple[subprocess.Popen, str]:
     raise RuntimeError("service did not start")
 
 
-def run_job(url: str) -> str:
+def run_job(url: str, preset: str = "thesis-fig-3.10-105d", **changes) -> str:
     from orbitdeck.jobs.presets import load_preset
 
-    spec = load_preset("thesis-fig-3.10-105d")
-    spec.update(duration_days=50, output_step_s=600)
+    spec = load_preset(preset)
+    spec.update(changes or {"duration_days": 50, "output_step_s": 600})
     job = httpx.post(f"{url}/api/jobs", json=spec, timeout=30).json()
     while True:
         status = httpx.get(f"{url}/api/jobs/{job['id']}", timeout=10).json()
@@ -89,6 +93,7 @@ def main() -> None:
         proc, url = start_service(Path(tmp))
         try:
             job_id = run_job(url)
+            control_id = run_job(url, "control-inplane-periapsis-hold", duration_days=10, output_step_s=600)
             token = httpx.post(f"{url}/api/jobs/{job_id}/share", timeout=10).json()["token"]
             scene = []
             for _ in range(REPEATS):
@@ -98,11 +103,14 @@ def main() -> None:
             with sync_playwright() as p:
                 browser = p.chromium.launch(executable_path="/usr/bin/chromium", args=CHROMIUM_ARGS)
                 page_timings(browser, f"{url}/#job={job_id}")  # warm the service's downsampling cache
-                for label, page_url in (("editor /#job=ID", f"{url}/#job={job_id}"), ("shared /s/TOKEN", f"{url}/s/{token}")):
+                page_timings(browser, f"{url}/#job={control_id}")
+                for label, page_url in (("editor /#job=ID", f"{url}/#job={job_id}"), ("shared /s/TOKEN", f"{url}/s/{token}"),
+                                        ("control /#job=ID", f"{url}/#job={control_id}")):
                     runs = [page_timings(browser, page_url) for _ in range(REPEATS)]
                     med = {k: statistics.median(r[k] for r in runs) for k in ("resultFetchMs", "firstPlotMs", "allPlotsMs")}
                     print(f"{label:18s} fetch {med['resultFetchMs']:7.1f} ms   first plot {med['firstPlotMs']:7.1f} ms   "
-                          f"all plots {med['allPlotsMs']:7.1f} ms   (median of {REPEATS}; 50-day result, 5000 points)")
+                          f"all plots {med['allPlotsMs']:7.1f} ms   (median of {REPEATS}; "
+                          + ("10-day control result, 1441 points)" if label.startswith("control") else "50-day result, 5000 points)"))
                 browser.close()
             print(f"scene.viser        first {1000 * scene[0]:7.1f} ms (builds it)   cached {1000 * statistics.median(scene[1:]):7.1f} ms   "
                   f"{size / 1e3:.0f} kB")
