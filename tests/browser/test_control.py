@@ -157,6 +157,28 @@ def test_control_3d_scene(page, node_only, server):
     pg.click("#tab-results")
 
 
+def test_shared_control_page_shows_the_control_views(page, node_only, browser, artifacts):
+    pg = page.page
+    pg.click("#share-button")
+    pg.wait_for_selector("#share-row:not([hidden])")
+    url = pg.input_value("#share-url")
+    context = browser.new_context(viewport=VIEWPORT)  # a colleague: no localStorage, no session
+    try:
+        shared = context.new_page()
+        rec = Recorder(shared, artifacts)
+        shared.goto(url)
+        shared.wait_for_selector("#result-body[data-rendered=true]", state="attached", timeout=60_000)
+        drawn = shared.eval_on_selector_all(".plot[data-rendered=true]", "ps => ps.map(p => p.dataset.figure)")
+        assert set(CONTROL_FIGURES) <= set(drawn)
+        assert trace_data(shared, "plot-control", "|F| thrust magnitude")["y"] == pytest.approx(node_only["thrust_N"], rel=1e-12)
+        assert shared.locator("iframe.viser-frame").get_attribute("data-scene-url").endswith("/scene.viser")
+        shared.locator("#plot-control").scroll_into_view_if_needed()
+        rec.shot("26b_shared_control_page")
+        assert not rec.errors
+    finally:
+        context.close()
+
+
 def test_scheduled_run_draws_a_and_b_bands(page, server):
     result = run_preset(page, server, SCHEDULED, duration_days=1)
     pg = page.page
