@@ -147,9 +147,7 @@ def time_of(iso: str) -> float:
     return datetime.fromisoformat(iso.replace("Z", "+00:00")).timestamp()
 
 
-def bench_fetch(svc: Service) -> None:
-    spec = load_preset("thesis-table-3.1-20d-25x25")
-    spec.update(duration_days=50.0, output_step_s=60.0, name="bench large result")
+def _fetch_timings(svc: Service, spec: dict, label: str) -> None:
     job_id = svc.client.post("/api/jobs", json=spec, params={"cache": "false"}).json()["id"]
     job = svc.wait([job_id])[0]
     assert job["status"] == "succeeded", job
@@ -162,10 +160,17 @@ def bench_fetch(svc: Service) -> None:
         r.json()
         times.append(time.perf_counter() - t0)
     print(
-        f"result fetch: 50-day run, {n} samples ({len(full.content) / 1e6:.0f} MB JSON) -> max_points=5000 "
+        f"result fetch: {label}, {n} samples ({len(full.content) / 1e6:.0f} MB JSON) -> max_points=5000 "
         f"({len(r.content) / 1e6:.1f} MB): first {times[0] * 1e3:.0f} ms, median of 20 {statistics.median(times[1:]) * 1e3:.0f} ms "
         f"(target <= 200 ms)"
     )
+
+
+def bench_fetch(svc: Service) -> None:
+    spec = load_preset("thesis-table-3.1-20d-25x25")
+    spec.update(duration_days=50.0, output_step_s=60.0, name="bench large result")
+    _fetch_timings(svc, spec, "50-day propagation at 60 s")
+    _fetch_timings(svc, load_preset("thesis-fig-5.22-50-day"), "50-day controlled run (thesis §5.4 preset)")
 
 
 def bench_sweep(root: Path) -> None:
