@@ -249,7 +249,8 @@ class ForceModel:
     def omega(self) -> float:
         return float(self.model[0][PF_OMEGA])
 
-    def _rot_matrices(self, t):
+    def inertial_to_rotating_matrices(self, t):
+        """(N, 3, 3) matrices C(t) with r_rotating = C r_inertial."""
         t = np.atleast_1d(np.asarray(t, dtype=float))
         if self.rotation == "mean":
             return frames.uniform_rotation_matrix(self.omega, t)
@@ -266,14 +267,14 @@ class ForceModel:
 
     def rotating_to_inertial(self, t, r, v):
         """Thesis Appendix B (generalised): r_I = Cᵀ r_s, v_I = Cᵀ (v_s + ω × r_s)."""
-        M = np.swapaxes(self._rot_matrices(t), -1, -2)
+        M = np.swapaxes(self.inertial_to_rotating_matrices(t), -1, -2)
         w = self._rates(t)
         r = np.atleast_2d(r)
         v = np.atleast_2d(v)
         return np.einsum("nij,nj->ni", M, r), np.einsum("nij,nj->ni", M, v + np.cross(w, r))
 
     def inertial_to_rotating(self, t, r, v):
-        M = self._rot_matrices(t)
+        M = self.inertial_to_rotating_matrices(t)
         w = self._rates(t)
         rs = np.einsum("nij,nj->ni", M, np.atleast_2d(r))
         return rs, np.einsum("nij,nj->ni", M, np.atleast_2d(v)) - np.cross(w, rs)

@@ -86,7 +86,7 @@ def trajectory_result(spec, fm: ForceModel, traj: Trajectory) -> dict:
     r_in, v_in = fm.rotating_to_inertial(t, r_rot, v_rot)
     a, e, i, raan, argp, nu = cartesian_to_elements(r_in, v_in, fm.mu)
     # Node longitude of the (inertial) orbit plane measured in the rotating frame: Ω_R
-    h_rot = np.einsum("nij,nj->ni", fm._rot_matrices(t), np.cross(r_in, v_in))
+    h_rot = np.einsum("nij,nj->ni", fm.inertial_to_rotating_matrices(t), np.cross(r_in, v_in))
     raan_rot = np.mod(np.degrees(np.arctan2(h_rot[:, 0], -h_rot[:, 1])), 360.0)
     rn = np.linalg.norm(r_rot, axis=1)
     return {
