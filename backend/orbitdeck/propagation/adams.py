@@ -15,15 +15,14 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from orbitdeck.physics.dynamics import state_rhs
 from orbitdeck.propagation.events import EventConfig, lunar_events
-from orbitdeck.propagation.propagate import Trajectory, _atol_vector
+from orbitdeck.propagation.propagate import Trajectory, atol_vector
 
 
 def propagate_adams(force_model, t0, y0, t_end, t_out, rtol=1e-12, atol_km=1e-9,
                     progress: Callable[[float, str], None] | None = None, events: EventConfig | None = None,
                     chunks: int = 20) -> Trajectory:
-    from orbitdeck.physics.dynamics import state_rhs
-
     events = EventConfig() if events is None else events
     pf, pi, grav, eph, rot, _ = force_model.model
     m = (pf, pi, grav, eph, rot, events.extra())
@@ -45,7 +44,7 @@ def propagate_adams(force_model, t0, y0, t_end, t_out, rtol=1e-12, atol_km=1e-9,
         return ev
 
     ev_funcs = [make_event(k) for k in range(n_ev)]
-    atol = _atol_vector(6, atol_km)
+    atol = atol_vector(6, atol_km)
     t_out = np.asarray(t_out, dtype=float)
     wall = time.perf_counter()
     ts, ys, evs = [], [], []

@@ -9,6 +9,7 @@ from typing import Callable
 
 import numpy as np
 
+from orbitdeck.physics.dynamics import state_rhs
 from orbitdeck.propagation import integrator as itg
 from orbitdeck.propagation.events import EventConfig, lunar_events
 
@@ -32,7 +33,7 @@ class Trajectory:
     wall_s: float = 0.0
 
 
-def _atol_vector(n: int, atol_km: float) -> np.ndarray:
+def atol_vector(n: int, atol_km: float) -> np.ndarray:
     """Positions get atol_km, velocities atol_km / (1000 s) (a km/s error over ~1000 s)."""
     atol = np.full(n, atol_km)
     if n >= 6:
@@ -57,8 +58,6 @@ def propagate(
     atol: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate ``rhs`` (default: the lunar state rhs) from t0 to t_end with outputs at ``t_out``."""
-    from orbitdeck.physics.dynamics import state_rhs
-
     rhs = state_rhs if rhs is None else rhs
     events = EventConfig() if events is None else events
     pf, pi, grav, eph, rot, _ = force_model.model
@@ -68,7 +67,7 @@ def propagate(
     term, direc = events.terminal(), events.direction()
     y = np.ascontiguousarray(y0, dtype=np.float64)
     t_out = np.ascontiguousarray(t_out, dtype=np.float64)
-    atol = _atol_vector(y.size, atol_km) if atol is None else atol
+    atol = atol_vector(y.size, atol_km) if atol is None else atol
     bounds = np.linspace(t0, t_end, max(1, chunks) + 1)
     ys, ts, evs = [], [], []
     steps = nfev = 0
