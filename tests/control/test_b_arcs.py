@@ -2,7 +2,12 @@
 
 import numpy as np
 
-from orbitdeck.control.controllers import controllable_rows
+from orbitdeck.control import cost as C
+from orbitdeck.control.controllers import ControllerBPlane, atol_vector, controllable_rows
+from orbitdeck.control.shooting import solve_arc
+from orbitdeck.jobs.kinds.control import control_settings
+from orbitdeck.jobs.kinds.propagate import force_model_for, initial_rotating_state
+from orbitdeck.jobs.specs import parse_spec
 from orbitdeck.jobs.presets import load_preset
 from orbitdeck.jobs.runner import run_job
 
@@ -61,3 +66,60 @@ def test_scheduled_thesis_run_pole_b_coasts_with_controllable_target():
     assert poles, "the run reaches the first inclination-only window"
     assert all(a["dv_ms"] == 0.0 and a["iterations"] == 0 for a in poles)
     assert res["thrust_max_N"] < 10.0
+
+
+def _fig_4_1(target: str, i_deg: float = 75.0) -> dict:
+    spec = load_preset("thesis-fig-4.1-15deg-correction")
+    spec["initial"]["elements"]["i_deg"] = i_deg
+    spec["controller"]["terminal"] = {"target": target}
+    return run_job(spec)
+
+
+def _energy(res) -> float:
+    """∫|u|² dt [km²/s³], the cost Controller B minimizes (w3 s² times it), by the trapezoid rule."""
+    u = np.asarray(res["u_rotating_kms2"])
+    return float(np.trapezoid((u * u).sum(axis=1), res["t_s"]))
+
+
+def test_plane_only_b_corrects_15_degrees_in_144_minutes_cheaper_than_full_state():
+    """Thesis Fig 4.1 with only (i, Ω) prescribed at tf: the target continuation reaches the plane, and a
+    less constrained target cannot cost more (its feasible set contains the full-state target)."""
+    full, plane = _fig_4_1("full-state"), _fig_4_1("plane")
+    assert full["status"] == plane["status"] == "succeeded"
+    arc = plane["arcs"][0]
+    assert arc["converged"] and arc["residual_history"][-1] <= 1.0
+    assert arc["continuation"] and arc["continuation"][-1] == {"s": 1.0, "iterations": arc["continuation"][-1][
+        "iterations"], "converged": True}
+    # the orbit plane at tf is the polar Sun-synchronous one (tolerance 1e-7°)
+    assert abs(plane["inclination_error_deg"][-1]) < 1e-6 and abs(plane["node_error_deg"][-1]) < 1e-6
+    assert abs(plane["elements"]["i_deg"][0] - 75.0) < 0.5
+    # the minimized cost is lower, and so is Δv here (Δv ≤ is not guaranteed for the energy cost in general)
+    assert _energy(plane) < _energy(full)
+    assert plane["dv_ms"] <= full["dv_ms"]
+    # impulsive lower bound for a 15° plane change at the orbit's speed
+    v_ms = 1000.0 * np.sqrt(4902.8 / 1837.4)
+    assert 2 * v_ms * np.sin(np.radians(7.5)) < plane["dv_ms"]
+
+
+def test_plane_only_b_converges_where_direct_newton_fails():
+    """20° in 144 minutes: Newton from λ(t0) = 0 (8 unknowns: λ(t0), ν) stalls; the target continuation converges."""
+    spec = load_preset("thesis-fig-4.1-15deg-correction")
+    spec["initial"]["elements"]["i_deg"] = 70.0
+    spec["controller"]["terminal"] = {"target": "plane"}
+    model = parse_spec(spec)
+    fm = force_model_for(model)
+    x0 = initial_rotating_state(model, fm)
+    st = control_settings(model, fm, x0)
+    cp = st.cp.copy()
+    cp[C.CP_W1] = cp[C.CP_W2] = 0.0
+    m = fm.model[:5] + (cp,)
+    tau = float(np.sqrt(1837.4**3 / fm.mu))
+    direct = solve_arc(ControllerBPlane(cp, tau, st.residual_rel, st.residual_abs_kms2, st.plane_tol_rad, 8640.0),
+                       m, 0.0, 8640.0, x0, np.zeros(0), "stm", 12, st.rtol, atol_vector(st, cp))
+    assert not direct.converged
+    res = run_job(spec)
+    assert res["status"] == "succeeded", res["status"]
+    steps = res["arcs"][0]["continuation"]
+    assert steps[-1]["s"] == 1.0 and steps[-1]["converged"]
+    assert abs(res["inclination_error_deg"][-1]) < 1e-6 and abs(res["node_error_deg"][-1]) < 1e-6
+    assert _energy(res) < _energy(_fig_4_1("full-state", i_deg=70.0))

@@ -14,7 +14,9 @@ drops the minus sign of 4.32; we keep it), with terminal conditions on the state
   a, e, ω and phase, only its plane is moved.
 - ``plane``: only the orbit normal ĥ(tf) (inertial velocity) is prescribed, ψ = [ĥ·n̂_ref,
   ĥ·(ĥ_ref × n̂_ref)] = 0; the other four state directions are free, so λ(tf) = (∂ψ/∂x)ᵀν
-  (eq 4.11) with two multipliers ν among the unknowns.
+  (eq 4.11) with two multipliers ν among the unknowns. Newton from λ(t0) = 0 first; if it stalls (large
+  plane changes, e.g. Fig 4.1's 15°), continuation of the target plane (``PlaneHomotopy``,
+  ``_plane_b_solution``).
 """
 
 from __future__ import annotations
@@ -29,7 +31,8 @@ import numpy as np
 from orbitdeck.control import cost as C
 from orbitdeck.control.scheduler import Scheduler, ScheduleSettings, orbit_angles
 from orbitdeck.control.riccati import receding_lqr_arc
-from orbitdeck.control.shooting import ArcSolution, Integration, solve_arc
+from orbitdeck.control.costates import N_BASE as K_N_BASE
+from orbitdeck.control.shooting import ArcSolution, Integration, integrate, solve_arc
 from orbitdeck.physics.elements import cartesian_to_elements, elements_to_cartesian
 
 FD_U_KMS2 = 1e-9   # transition-matrix method: perturbation of λ_v expressed as a control [km/s²]
@@ -138,16 +141,38 @@ def full_state_target(t: float, x_nat: np.ndarray, cp: np.ndarray, mu: float) ->
     return np.concatenate([rt, [vt[0] + wm * rt[1], vt[1] - wm * rt[0], vt[2]]])
 
 
-def plane_constraint(x: np.ndarray, t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """ψ(x) (2) and ∂ψ/∂x (2×6) of the plane-only terminal condition (inertial h)."""
+def _inertial_normal(x: np.ndarray, wm: float) -> np.ndarray:
+    """ĥ = r × v_inertial / |…| of a rotating-frame state (rotating axes)."""
+    r = x[:3]
+    h = np.cross(r, [x[3] - wm * r[1], x[4] + wm * r[0], x[5]])
+    return h / np.linalg.norm(h)
+
+
+def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
+    """Rodrigues rotation matrix: right-handed rotation by ``angle`` [rad] about the unit vector ``axis``."""
+    k = np.asarray(axis, dtype=float)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + sin(angle) * K + (1.0 - cos(angle)) * (K @ K)
+
+
+def plane_constraint(x: np.ndarray, t: float, cp: np.ndarray,
+                     frame: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """ψ(x) (2) and ∂ψ/∂x (2×6) of the plane-only terminal condition (inertial h).
+
+    ψ = [ĥ·c0, ĥ·c1] with c0 = n̂_ref, c1 = ĥ_ref × n̂_ref (the target plane's in-plane axes), or the
+    rows of ``frame`` (2×3) instead (the continuation's intermediate targets).
+    """
     wm = cp[C.CP_WM]
     r = x[:3]
     w = np.array([x[3] - wm * r[1], x[4] + wm * r[0], x[5]])
     h = np.cross(r, w)
     hn = np.linalg.norm(h)
     hh = h / hn
-    h_ref, n_ref = sun_synchronous_plane(t, cp)
-    cs = (n_ref, np.cross(h_ref, n_ref))
+    if frame is None:
+        h_ref, n_ref = sun_synchronous_plane(t, cp)
+        cs = (n_ref, np.cross(h_ref, n_ref))
+    else:
+        cs = (frame[0], frame[1])
     psi = np.array([c @ hh for c in cs])
     jac = np.empty((2, 6))
     for k, c in enumerate(cs):
@@ -158,6 +183,31 @@ def plane_constraint(x: np.ndarray, t: float, cp: np.ndarray) -> tuple[np.ndarra
         gr[1] -= wm * gv[0]
         jac[k, :3], jac[k, 3:] = gr, gv
     return psi, jac
+
+
+class PlaneHomotopy:
+    """Continuation of the plane target from the orbit's own terminal plane (s = 0) to the reference (s = 1).
+
+    The reference axes (c0, c1) are turned about k = ĥ_ref × ĥ_nat by (1 − s)·θ, θ = ∠(ĥ_ref, ĥ_nat), with
+    ĥ_nat the orbit normal of the uncontrolled arc at tf: at s = 0 the uncontrolled arc (λ ≡ 0, ν = 0) solves
+    the problem exactly, at s = 1 the target is the reference plane; every intermediate target is a plane
+    θ·(1 − s) away from it. Each row keeps its meaning (node row, inclination row) along the path.
+    """
+
+    def __init__(self, t1: float, cp: np.ndarray, h_nat: np.ndarray):
+        h_ref, n_ref = sun_synchronous_plane(t1, cp)
+        self.c = np.array([n_ref, np.cross(h_ref, n_ref)])
+        h_nat = h_nat / np.linalg.norm(h_nat)
+        k = np.cross(h_ref, h_nat)
+        self.theta = float(np.arctan2(np.linalg.norm(k), h_ref @ h_nat))
+        self.axis = k / np.linalg.norm(k) if self.theta > 1e-15 else np.array([0.0, 0.0, 1.0])
+
+    def frame(self, s: float) -> np.ndarray:
+        return self.c @ rotation_about(self.axis, (1.0 - s) * self.theta).T
+
+    def dframe_ds(self, s: float) -> np.ndarray:
+        """d(frame rows)/ds = −θ k × c(s)."""
+        return -self.theta * np.cross(self.axis, self.frame(s))
 
 
 class ControllerBFull:
@@ -199,27 +249,23 @@ class ControllerBPlane:
 
     name = "B"
 
-    def __init__(self, cp, tau_s, rel, abs_kms2, plane_tol_rad, t1, guess=None, rows=(0, 1)):
+    def __init__(self, cp, tau_s, rel, abs_kms2, plane_tol_rad, t1, guess=None, rows=(0, 1), frame=None,
+                 relax=1.0):
         self.cp, self.t1 = cp, t1
         self.rows = list(rows)
         self.k = len(self.rows)
         self.tol = _CostateTolerance(cp, tau_s, rel, abs_kms2)
         self.psi_scale = 1.0 / plane_tol_rad
+        self.frame = frame     # None: the reference plane; 2×3 rows: an intermediate target (PlaneHomotopy)
+        self.relax = relax     # residual × relax: an intermediate continuation step converges at 1/relax × tol
         self._guess = np.zeros(6 + self.k) if guess is None else np.asarray(guess, dtype=float)
 
     def _psi(self, x):
-        psi, jac = plane_constraint(x, self.t1, self.cp)
+        psi, jac = plane_constraint(x, self.t1, self.cp, self.frame)
         return psi[self.rows], jac[self.rows]
 
     def guess(self):
         return self._guess.copy()
-
-    def guess_from_full_state(self, full: ArcSolution) -> None:
-        """Continuation: the full-state solution's λ(t0), with ν fitting its λ(tf) = Ψ_xᵀν."""
-        yf = full.run.y_final
-        _, jac = self._psi(yf[:6])
-        nu = np.linalg.lstsq(jac.T, yf[6:12], rcond=None)[0]
-        self._guess = np.concatenate([full.z[:6], nu])
 
     def lam0(self, z):
         return z[:6]
@@ -229,7 +275,13 @@ class ControllerBPlane:
             self.tol.update(run, z[:6])
         psi, jac = self._psi(run.y_final[:6])
         trans = run.y_final[6:12] - jac.T @ z[6:]
-        return np.concatenate([psi * self.psi_scale, trans * self.tol.row_scale()])
+        return np.concatenate([psi * self.psi_scale, trans * self.tol.row_scale()]) * self.relax
+
+    def dresidual_ds(self, run, homotopy: "PlaneHomotopy", s: float) -> np.ndarray:
+        """∂F/∂s of the continuation at fixed z: only the ψ rows move with the target frame."""
+        hh = _inertial_normal(run.y_final[:6], self.cp[C.CP_WM])
+        d = homotopy.dframe_ds(s)[self.rows] @ hh
+        return np.concatenate([d * self.psi_scale, np.zeros(6)]) * self.relax
 
     def jacobian(self, run, z):
         phi = _stm_columns(run.y_final)
@@ -249,7 +301,7 @@ class ControllerBPlane:
         rs = self.tol.row_scale()[:, None]
         J[k:, 0:6] = (phi[6:12] - M @ phi[0:6]) * rs
         J[k:, 6:] = -jac.T * rs
-        return J
+        return J * self.relax
 
     def fd_steps(self, z):
         s = self.tol.fd_steps(z[:6])
@@ -370,6 +422,76 @@ def _bang_bang_solution(m, cp, t0, t1, x0, t_out, settings, tau) -> ArcSolution:
     return sol
 
 
+PLANE_DIRECT_ITERATIONS = 8      # plane-type B: Newton from λ(t0) = 0 first, at most this many iterations
+HOMOTOPY_FIRST_STEP = 0.25      # then target continuation s: 0 → 1, first step Δs
+HOMOTOPY_MIN_STEP = 1.0 / 256.0
+HOMOTOPY_MAX_SOLVES = 40
+HOMOTOPY_RELAX = 1e-3           # intermediate targets are solved to 1000 × the final tolerance
+
+
+def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, settings) -> ArcSolution:
+    """Plane-type Controller B: Newton from λ(t0) = 0; if that stalls, continuation in the target plane.
+
+    Why the continuation: ψ(x(tf)) = 0 with λ(tf) = Ψ_xᵀν is much more nonlinear than the full-state target
+    over a large plane change: the free in-plane directions (the null space of Ψ_x, where λ(tf) must vanish)
+    turn with the terminal plane, so a Newton step sized for the linearization overshoots. On the 15° Fig 4.1
+    case the full step raises the residual ~300× and the damped steps crawl (17 iterations with a 12-iteration
+    plateau; none within 12; 70° → 90° not at all). Turning the target from the uncontrolled arc's own terminal
+    plane (exactly solved by λ ≡ 0) to the reference in steps Δs (halved on failure, doubled after fast steps),
+    each started from the tangent predictor z + Δs·dz/ds (dz/ds = −J⁻¹ ∂F/∂s, J from the last converged
+    solve), keeps every Newton solve in its quadratic range.
+    """
+    atol = atol_vector(settings, problem.cp)
+    cap = min(settings.max_iterations, PLANE_DIRECT_ITERATIONS)
+    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, cap, settings.rtol, atol)
+    if direct.converged or problem.k == 0:
+        return direct
+    nat = integrate(m, t0, t1, x0, np.zeros(6), t_out[:0], False, settings.rtol, atol)
+    if not nat.ok:
+        return direct
+    path = PlaneHomotopy(t1, problem.cp, _inertial_normal(nat.y_final[:6], problem.cp[C.CP_WM]))
+    history, n_int = list(direct.residual_history), direct.integrations + 1
+    steps, nfev, iters, wall = direct.steps + nat.steps, direct.rhs_evaluations + nat.rhs_evaluations, \
+        direct.iterations, direct.wall_s
+    s, ds, z, slope, solves, log = 0.0, HOMOTOPY_FIRST_STEP, np.zeros(6 + problem.k), np.zeros(6 + problem.k), 0, []
+    sol = direct
+    while s < 1.0 and solves < HOMOTOPY_MAX_SOLVES:
+        s1 = min(1.0, s + ds)
+        final = s1 >= 1.0
+        step = ControllerBPlane(problem.cp, problem.tol.tau, problem.tol.rel, problem.tol.abs,
+                                1.0 / problem.psi_scale, t1, guess=z + (s1 - s) * slope, rows=problem.rows,
+                                frame=path.frame(s1), relax=1.0 if final else HOMOTOPY_RELAX)
+        sol = solve_arc(step, m, t0, t1, x0, t_out if final else t_out[:0], settings.solver,
+                        settings.max_iterations, settings.rtol, atol)
+        solves += 1
+        history += sol.residual_history
+        n_int, steps, nfev, iters, wall = (n_int + sol.integrations, steps + sol.steps, nfev + sol.rhs_evaluations,
+                                           iters + sol.iterations, wall + sol.wall_s)
+        log.append({"s": s1, "iterations": sol.iterations, "converged": sol.converged})
+        if sol.converged:
+            slope = np.zeros_like(z)
+            if sol.run.y_final.size > K_N_BASE:   # tangent predictor from the variational equations
+                J = step.jacobian(sol.run, sol.z)
+                try:
+                    slope = -np.linalg.solve(J, step.dresidual_ds(sol.run, path, s1))
+                except np.linalg.LinAlgError:
+                    slope = np.zeros_like(z)
+            s, z = s1, sol.z
+            if sol.iterations <= 3:
+                ds = min(2.0 * ds, 1.0)
+        else:
+            ds *= 0.5
+            if ds < HOMOTOPY_MIN_STEP:
+                break
+    converged = s >= 1.0 and sol.converged
+    msg = "" if converged else (
+        f"plane target not reached: Newton from λ(t0) = 0 stalled ({direct.message}) and the target continuation "
+        f"stopped at s = {s:.4g} of 1 after {solves} solves (last step Δs = {ds:.3g}): {sol.message}")
+    out = ArcSolution(converged, iters, history, n_int, steps, nfev, wall, sol.z, sol.run, msg,
+                      {"continuation": log, "plane_change_deg": float(np.degrees(path.theta))})
+    return out
+
+
 def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.ndarray, t_end: float,
              progress: Callable[[float, str], None] | None = None) -> Simulation:
     """Run the controllers arc by arc from t = 0 to t_end, switching per ``scheduler``."""
@@ -410,21 +532,14 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             t_out_seg = np.append(t_out_seg, seg.t1_s)
         if settings.solver == "receding-lqr" and seg.controller == "A":
             sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_out_seg, settings)
+        elif isinstance(problem, ControllerBPlane):
+            sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_out_seg, settings)
         elif cp[C.CP_BANG_EPS] > 0 and seg.controller == "A":
             sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_out_seg, settings, tau)
             problem = sol.extra["problem"]
         else:
             sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver, settings.max_iterations,
                             settings.rtol, atol_vector(settings, cp))
-        if not sol.converged and isinstance(problem, ControllerBPlane):
-            # continuation from the full-state solution: from λ(t0) = 0 Newton can stall on long arcs
-            full = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.horizon_s)
-            pre = solve_arc(full, m, t, seg.horizon_s, x, t_out[:0], settings.solver, settings.max_iterations,
-                            settings.rtol, atol_vector(settings, cp))
-            if pre.converged:
-                problem.guess_from_full_state(pre)
-                sol = solve_arc(problem, m, t, seg.horizon_s, x, t_out_seg, settings.solver,
-                                settings.max_iterations, settings.rtol, atol_vector(settings, cp))
         run = sol.run
         y_seg, run_t = run.y_out.copy(), run.t_out
         if truncated and len(y_seg) and abs(run_t[-1] - seg.t1_s) < 1e-9:

@@ -98,6 +98,8 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         cases[f"case study 2 w3={w3} (Fig {fig})"] = _summary(_run(f"thesis-fig-{fig}-inclination-w3-{w3}"))
     cases["Fig 5.12 85°→90° (B 0.05 d, then A)"] = _summary(_run("thesis-fig-5.12-inclination-correction"))
     cases["Fig 4.1 15° in 144 min (B full state)"] = _summary(_run("thesis-fig-4.1-15deg-correction"))
+    cases["Fig 4.1 15° in 144 min (B plane only)"] = _summary(_run("thesis-fig-4.1-15deg-correction",
+                                                                   **{"controller.terminal.target": "plane"}))
     cases["5.3 combined (Fig 5.18)"] = _summary(_run("thesis-fig-5.18-combined"))
     cases["§7a bang-bang 0.5 N (Table 5.1)"] = _summary(_run("control-bang-bang-node-only"))
     cases["§7c receding-horizon LQR (Table 5.1)"] = _summary(_run("thesis-table-5.1-node-only",
@@ -122,6 +124,7 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         "case study 2 w3=17 (Fig 5.17)": "0.7 N mean (≈21 N less than w3 = 1), inclination variation +≈0.04°",
         "Fig 5.12 85°→90° (B 0.05 d, then A)": "5° corrected in 0.05 d, then held",
         "Fig 4.1 15° in 144 min (B full state)": "corrected after 3 iterations",
+        "Fig 4.1 15° in 144 min (B plane only)": "(not in the thesis: i and Ω only at tf)",
         "5.3 combined (Fig 5.18)": "incl ≈0.05°, node ≈0.1° off; accelerations 10× single-element; ≈400 N more",
         "5.4 thesis-fig-5.22-50-day (50 d)": "node +≈50°, incl within ≈0.3°, max ≈0.76 N, periapsis −≈40 km = uncontrolled",
     }
@@ -186,7 +189,14 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         "the whole window's target at its own end; B arcs are now solved to their window end (6.30 → 2.87 N).",
         "5. **Fig 4.1 / 5.12 orbits.** The thesis does not give the elements of these runs; we use Table 5.1/5.2 "
         "elements with i = 75°/85° (preset notes). Our Controller B needs more Newton iterations (≈7) than the "
-        "thesis' 3 for 15°; the residual tolerance (1e-5 km, 1e-8 km/s) may be tighter than theirs (not stated).",
+        "thesis' 3 for 15°; the residual tolerance (1e-5 km, 1e-8 km/s) may be tighter than theirs (not stated). "
+        "The plane-only target (i and Ω at tf, λ(tf) = Ψ_xᵀν on the four free directions) costs less: it minimizes "
+        "the same ∫|u|² over a set that contains the full-state target (here also less Δv; Δv ≤ is not guaranteed "
+        "for the energy cost, e.g. 5° in 72 min: 185.1 vs 184.5 m/s with lower ∫|u|²). The price is the in-plane state it leaves free: periapsis −27 km vs −1.7 km (last "
+        "column). Newton from λ(t0) = 0 stalls "
+        "on it (the free directions turn with the terminal plane; 17 damped iterations for 15°, none for 20°), so "
+        "B solves it by continuation of the target plane from the uncontrolled arc's own (s = 0) to the reference "
+        "(s = 1), tangent predictor, halved steps on failure; the iterations column counts all of them.",
         "6. **Periapsis decay** (table below, osculating h_p = a(1 − e) − R, eq 5.1, vs the propagate kind on the same "
         "scenario): the uncontrolled orbit loses ≈17 km by day 50 (≈26 km at its lowest), not the thesis' ≈40 km; the "
         "gap is in the uncontrolled propagation itself (same initial elements, 25×25), not in the control. 'Same decay "

@@ -117,7 +117,8 @@ def run(spec, progress) -> dict:
         "arcs": [{"t0_s": a.t0_s, "t1_s": a.t1_s, "mode": a.mode, "iterations": a.solution.iterations,
                   "residual_history": a.solution.residual_history, "wall_s": a.solution.wall_s,
                   "converged": a.solution.converged, "integrations": a.solution.integrations,
-                  "steps": a.solution.steps, "dv_ms": a.dv_kms * 1000.0, "message": a.solution.message}
+                  "steps": a.solution.steps, "dv_ms": a.dv_kms * 1000.0, "message": a.solution.message,
+                  "continuation": a.solution.extra.get("continuation")}
                  for a in sim.arcs],
         "dv_ms": dv_ms,
         "propellant_kg": mass * (1.0 - np.exp(-dv_ms / (c.isp_s * STANDARD_GRAVITY_M_S2))),
