@@ -6,3 +6,7 @@ Internal units: km, s, rad (km/s, km/s^2). The job layer converts at its edge.
 """
 
 __version__ = "0.1.0"
+
+from orbitdeck import numba_cache as _numba_cache  # noqa: E402  (must run before numba is imported)
+
+_numba_cache.configure()

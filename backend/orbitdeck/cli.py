@@ -92,7 +92,9 @@ def _cmd_warmup(args) -> int:
     for name, seconds in warmup().items():
         total += seconds
         print(f"{seconds:8.2f} s  {name}")
-    print(f"{total:8.2f} s  total (compiled kernels are cached; the next run loads them)")
+    import os
+
+    print(f"{total:8.2f} s  total (compiled kernels cached in {os.environ.get('NUMBA_CACHE_DIR')}; the next run loads them)")
     return 0
 
 

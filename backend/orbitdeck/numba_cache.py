@@ -1,0 +1,51 @@
+"""Where numba keeps compiled kernels: one folder per version of the compiled sources.
+
+numba invalidates a cached function when its own source file changes, but not when a jitted
+function it calls changes (the callee's code is compiled into the caller). A cache folder keyed
+by a hash of every package source that holds jitted code therefore guarantees that no run ever
+loads machine code compiled from older sources. ``NUMBA_CACHE_DIR`` set by the user wins.
+
+We also name the host CPU (``NUMBA_CPU_NAME``, the cache folder includes it) without numba's
+default explicit feature list: measured on this machine's Rocket Lake, the 165x165 acceleration
+takes 32 µs this way against 49 µs with numba's default cached target and 38 µs for a generic
+x86-64 (benchmarks/gravity_bench.py).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+from pathlib import Path
+
+_PACKAGE = Path(__file__).resolve().parent
+_COMPILED_PACKAGES = ("physics", "propagation", "control", "formation")
+
+
+def compiled_sources_hash() -> str:
+    digest = hashlib.sha256()
+    for sub in _COMPILED_PACKAGES:
+        for path in sorted((_PACKAGE / sub).rglob("*.py")):
+            digest.update(str(path.relative_to(_PACKAGE)).encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def _host_cpu() -> str:
+    import llvmlite.binding as llvm
+
+    return llvm.get_host_cpu_name()
+
+
+def configure() -> str:
+    """Set NUMBA_CACHE_DIR and NUMBA_CPU_NAME (before numba is imported) unless the environment does."""
+    if "NUMBA_CPU_NAME" not in os.environ:
+        os.environ["NUMBA_CPU_NAME"] = _host_cpu()
+    if "NUMBA_CACHE_DIR" not in os.environ:
+        root = Path(os.environ.get("ORBITDECK_NUMBA_CACHE_ROOT", _PACKAGE.parents[1] / ".numba-cache"))
+        os.environ["NUMBA_CACHE_DIR"] = str(root / f"{compiled_sources_hash()}-{os.environ['NUMBA_CPU_NAME']}")
+    if "numba" in sys.modules:  # imported before orbitdeck: make it re-read its environment
+        from numba.core import config
+
+        config.reload_config()
+    return os.environ["NUMBA_CACHE_DIR"]
