@@ -23,15 +23,9 @@ CONTROL_FIGURES = ["sso", "control", "costates", "dv", "modes", "arcs"]
 
 
 @pytest.fixture(scope="module")
-def page(browser, server, artifacts):
-    context = browser.new_context(viewport=VIEWPORT)
-    pg = context.new_page()
-    pg.set_default_timeout(30_000)
-    rec = Recorder(pg, artifacts)
-    pg.goto(server + "/")
-    pg.wait_for_selector("body[data-ready=true]", state="attached")
-    yield rec
-    context.close()
+def page(editor):
+    """This module's own editor page (conftest's module-scoped ``editor``)."""
+    return editor
 
 
 def run_preset(rec: Recorder, server: str, preset: str, duration_days: float | None = None) -> dict:

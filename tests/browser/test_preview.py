@@ -9,7 +9,6 @@ import math
 import numpy as np
 import pytest
 
-from tests.browser.conftest import VIEWPORT, Recorder
 from tests.browser.helpers import clipped_texts, pick_preset
 
 MU = 4902.801056  # LP165P GM, km^3/s^2
@@ -18,15 +17,9 @@ OMEGA_MOON = 2.661699e-6  # rad/s
 
 
 @pytest.fixture(scope="module")
-def page(browser, server, artifacts):
-    context = browser.new_context(viewport=VIEWPORT)
-    pg = context.new_page()
-    pg.set_default_timeout(30_000)
-    rec = Recorder(pg, artifacts)
-    pg.goto(server + "/")
-    pg.wait_for_selector("body[data-ready=true]", state="attached")
-    yield rec
-    context.close()
+def page(editor):
+    """This module's own editor page (conftest's module-scoped ``editor``)."""
+    return editor
 
 
 def orbit_points(pg) -> np.ndarray:
