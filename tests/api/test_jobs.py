@@ -57,13 +57,17 @@ def test_selftest_submit_poll_result_exact(client):
     assert result["total"] == 2.5 * 40
 
 
-def test_propagate_over_http_matches_in_process_run(client):
-    spec = tiny_propagate(0.05)
+def _over_http_and_in_process(client, spec) -> tuple[dict, dict]:
+    """The same spec run by the service and in this process."""
     job_id = submit(client, spec, cache=False)
     job = wait_for(client, job_id, timeout=120)
     assert job["status"] == "succeeded", job
-    result = client.get(f"/api/jobs/{job_id}/result").json()
-    local = run_job(spec)
+    return client.get(f"/api/jobs/{job_id}/result").json(), run_job(spec)
+
+
+def test_propagate_over_http_matches_in_process_run(client):
+    spec = tiny_propagate(0.05)
+    result, local = _over_http_and_in_process(client, spec)
     assert result["t_s"] == local["t_s"]
     assert result["r_inertial_km"] == local["r_inertial_km"]
     # independent truth: at nu = 0 the radius is the periapsis radius a (1 - e)
@@ -73,12 +77,7 @@ def test_propagate_over_http_matches_in_process_run(client):
 
 
 def test_formation_over_http_matches_in_process_run(client):
-    spec = load_preset("paper-pco")
-    job_id = submit(client, spec, cache=False)
-    job = wait_for(client, job_id, timeout=120)
-    assert job["status"] == "succeeded", job
-    result = client.get(f"/api/jobs/{job_id}/result").json()
-    local = run_job(spec)
+    result, local = _over_http_and_in_process(client, load_preset("paper-pco"))
     assert result["r_rel_m"] == local["r_rel_m"]
     assert result["dv_ms"] == local["dv_ms"]
 
