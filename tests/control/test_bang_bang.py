@@ -73,6 +73,54 @@ def test_bang_bang_needs_a_thrust_level_and_an_a_mode():
     assert e.value.errors[0]["loc"] == "controller.thrust_max_N"
     spec = load_preset("thesis-fig-5.22-50-day")
     spec["controller"].update({"thrust_profile": "bang-bang", "thrust_max_N": 1.0})
+    assert parse_spec(spec).controller.mode == "scheduled"      # A arcs bang-bang, B arcs quadratic
+    spec["controller"]["mode"] = "terminal"                      # Controller B only: nothing to switch
     with pytest.raises(SpecError) as e:
         parse_spec(spec)
     assert e.value.errors[0]["loc"] == "controller.thrust_profile"
+
+
+def test_scheduled_run_with_bang_bang_a_arcs_and_quadratic_b_arcs():
+    spec = load_preset("control-bang-bang-scheduled")
+    spec.update({"duration_days": 0.3, "output_step_s": 30})
+    c = spec["controller"]
+    cap, w3, s, eps, mass = c["thrust_max_N"], c["weights"]["w3"], 1000.0, c["bang_bang_epsilon"], c["spacecraft_mass_kg"]
+    res = run_job(spec)
+    assert res["status"] == "succeeded", res["status"]
+    assert all(a["converged"] for a in res["arcs"])
+    t = np.asarray(res["t_s"])
+    thrust = np.asarray(res["thrust_N"])
+    lam_v = np.asarray(res["costates"])[:, 3:6]
+    modes = res["modes"]
+    arc_of = np.searchsorted([m["t0_s"] for m in modes], t, side="right") - 1
+    is_a = np.array([modes[k]["mode"].startswith("A") for k in arc_of])
+    assert is_a.sum() > 300 and (~is_a).sum() > 50
+    assert sum(m["mode"] == "B" for m in modes) >= 7          # ≈2 equator crossings per 1.96 h orbit
+    # A arcs, Pontryagin's min-fuel law: off (0) or at the cap, except inside the ramp |S| <= ε
+    S = np.linalg.norm(lam_v, axis=1) / (w3 * s) - 1.0
+    assert np.all(thrust[is_a & (S > eps)] >= cap * (1 - 1e-9))
+    assert np.all(thrust[is_a & (S < -eps)] == 0.0)
+    assert np.all(thrust[is_a] <= cap * (1 + 1e-12))
+    ramp = is_a & (np.abs(S) <= eps)
+    assert ramp.sum() < 0.05 * is_a.sum()
+    assert np.mean(thrust[is_a] >= 0.99 * cap) > 0.2 and np.mean(thrust[is_a] <= 0.01 * cap) > 0.2
+    # B arcs: the quadratic law u = −λ_v/(2 w3 s²) (u in m/s² → s = 1000), not capped, windows at ±10° latitude
+    u = np.asarray(res["u_rotating_kms2"])
+    np.testing.assert_allclose(u[~is_a], -lam_v[~is_a] / (2 * w3 * s * s), rtol=1e-12, atol=1e-20)
+    assert np.any(thrust[~is_a] > cap)
+    for m in modes[1:-1]:
+        if m["mode"] == "B":
+            assert abs(abs(m["latitude_start_deg"]) - 10.0) < 0.3 and abs(abs(m["latitude_end_deg"]) - 10.0) < 0.3
+    # Δv = ∫|u| dt, arc by arc (u jumps at the switches between arcs)
+    dv = 0.0
+    bounds = [m["t0_s"] for m in modes] + [t[-1] + 1.0]
+    for k in range(len(modes)):
+        sel = (t >= bounds[k]) & (t < bounds[k + 1])
+        tk, fk = t[sel], thrust[sel] / mass
+        if k + 1 < len(modes):      # close the arc at its end with its own law (left limit)
+            tk, fk = np.append(tk, bounds[k + 1]), np.append(fk, fk[-1])
+        dv += np.trapezoid(fk, tk)
+    assert res["dv_ms"] == pytest.approx(dv, rel=2e-2)
+    assert res["dv_cumulative_ms"][-1] == pytest.approx(res["dv_ms"], rel=1e-9)
+    # the node still follows the Sun-synchronous reference (0.9856°/day)
+    assert res["summary"]["node_change_deg"] == pytest.approx(0.3 * 0.9856, abs=0.03)

@@ -362,6 +362,7 @@ class Arc:
 class Simulation:
     t: np.ndarray
     y: np.ndarray                  # (N, 13): state, costates, cumulative Δv [km/s]
+    u: np.ndarray                  # (N, 3): control [km/s²] by the law of each sample's arc (A: bang-bang if set)
     arcs: list[Arc] = field(default_factory=list)
     status: str = "succeeded"
     t_final: float = 0.0
@@ -501,7 +502,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
     mu = force_model.mu
     t, x = 0.0, np.asarray(x0, dtype=float).copy()
     dv_total = 0.0
-    ts, ys, arcs = [], [], []
+    ts, ys, us, arcs = [], [], [], []
     status = "succeeded"
     while t < t_end - 1e-9:
         seg = sched.next_segment(t, x)
@@ -510,6 +511,8 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             cp[C.CP_W1], cp[C.CP_W2] = seg.w1, seg.w2
         else:
             cp[C.CP_W1] = cp[C.CP_W2] = cp[C.CP_WA] = cp[C.CP_WE] = 0.0
+            if cp[C.CP_BANG_EPS] > 0:   # bang-bang A arcs: B keeps the quadratic law, uncapped (a cap makes its target unreachable)
+                cp[C.CP_BANG_EPS] = cp[C.CP_UMAX] = 0.0
         m = (pf, pi, grav, eph, rot, cp)
         a_osc = orbit_angles(x, mu, settings.cp[C.CP_WM])[0]
         tau = sqrt(abs(a_osc) ** 3 / mu)
@@ -552,6 +555,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         y_seg[:, 12] += dv_total
         ts.append(run_t)
         ys.append(y_seg)
+        us.append(C.control_from_costates(y_seg[:, 9:12], cp) if len(y_seg) else np.empty((0, 3)))
         x_end = y_end[:6].copy()
         arcs.append(Arc(t, seg.t1_s, seg.mode, seg.reason, sol, problem.lam0(sol.z), arc_dv,
                         _latitude_deg(x), _latitude_deg(x_end)))
@@ -565,5 +569,5 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         if progress is not None:
             progress(min(1.0, t / t_end), f"{seg.mode} arc {len(arcs)}, t = {t / 86400.0:.3f} d")
     sim = Simulation(np.concatenate(ts) if ts else np.empty(0), np.concatenate(ys) if ys else np.empty((0, 13)),
-                     arcs, status, t, x, time.perf_counter() - wall)
+                     np.concatenate(us) if us else np.empty((0, 3)), arcs, status, t, x, time.perf_counter() - wall)
     return sim

@@ -102,6 +102,7 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
                                                                    **{"controller.terminal.target": "plane"}))
     cases["5.3 combined (Fig 5.18)"] = _summary(_run("thesis-fig-5.18-combined"))
     cases["§7a bang-bang 0.5 N (Table 5.1)"] = _summary(_run("control-bang-bang-node-only"))
+    cases["§7a bang-bang A arcs 1 N, scheduled (1 d)"] = _summary(_run("control-bang-bang-scheduled"))
     cases["§7c receding-horizon LQR (Table 5.1)"] = _summary(_run("thesis-table-5.1-node-only",
                                                                  **{"controller.solver": "receding-lqr"}))
     lqr_vs_shooting = _compare_u(_run("thesis-table-5.1-node-only"),
@@ -125,6 +126,7 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         "Fig 5.12 85°→90° (B 0.05 d, then A)": "5° corrected in 0.05 d, then held",
         "Fig 4.1 15° in 144 min (B full state)": "corrected after 3 iterations",
         "Fig 4.1 15° in 144 min (B plane only)": "(not in the thesis: i and Ω only at tf)",
+        "§7a bang-bang A arcs 1 N, scheduled (1 d)": "(not in the thesis: min-fuel A arcs, quadratic B arcs)",
         "5.3 combined (Fig 5.18)": "incl ≈0.05°, node ≈0.1° off; accelerations 10× single-element; ≈400 N more",
         "5.4 thesis-fig-5.22-50-day (50 d)": "node +≈50°, incl within ≈0.3°, max ≈0.76 N, periapsis −≈40 km = uncontrolled",
     }

@@ -95,7 +95,7 @@ def run(spec, progress) -> dict:
     if c.solver == "receding-lqr":
         u = -sim.y[:, 9:12] / (2.0 * cp[C.CP_W3] * cp[C.CP_USCALE] ** 2)   # the feedback law of riccati
     else:
-        u = C.control_from_costates(sim.y[:, 9:12], cp)
+        u = sim.u   # each arc's own law: bang-bang A arcs, quadratic B arcs
     mass = c.spacecraft_mass_kg
     thrust = np.linalg.norm(u, axis=1) * 1000.0 * mass
     _r_in, v_in = fm.rotating_to_inertial(sim.t, sim.y[:, :3], sim.y[:, 3:6])

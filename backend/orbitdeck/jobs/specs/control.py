@@ -128,7 +128,8 @@ class Controller(StrictModel):
         description=(
             "continuous = the thesis' quadratic cost w3|u|² (u saturates at thrust_max_N if set); bang-bang = beyond "
             "the thesis: minimum-fuel cost w3|u| with the thrust either off or at thrust_max_N, switched by "
-            "|λ_v| vs w3 (smoothed by bang_bang_epsilon, continued from ε = 1)"
+            "|λ_v| vs w3 (smoothed by bang_bang_epsilon, continued from ε = 1); in scheduled mode only the Controller A "
+            "arcs, Controller B arcs keep the quadratic law (saturated at thrust_max_N)"
         ),
     )
     bang_bang_epsilon: float = Field(
@@ -173,12 +174,12 @@ class Controller(StrictModel):
             if self.thrust_max_N is None:
                 raise _field_error("Controller", ("thrust_max_N",), None,
                                    "bang-bang needs the thrust level; allowed 0 < thrust_max_N <= 1e5 N")
-            if self.mode not in ("node-only", "inclination-only", "combined") or self.initial_correction_s is not None \
-                    or self.solver == "receding-lqr":
+            if self.mode == "terminal" or self.initial_correction_s is not None or self.solver == "receding-lqr":
                 raise _field_error(
                     "Controller", ("thrust_profile",), self.thrust_profile,
-                    "bang-bang is solved for Controller A by shooting only; allowed with mode node-only, "
-                    "inclination-only or combined, solver stm or transition-matrix, no initial_correction_s",
+                    "bang-bang is solved for Controller A by shooting only (scheduled: B arcs keep the quadratic "
+                    "law); allowed with mode node-only, inclination-only, combined or scheduled, solver stm or "
+                    "transition-matrix, no initial_correction_s",
                 )
         if self.switch_latitude_deg + self.node_window_deg > 80.0:
             raise _field_error(
