@@ -38,6 +38,7 @@ from orbitdeck.physics.dynamics import (
     PF_MU_SUN,
     PI_EARTH,
     PI_SUN,
+    third_body_gradient,
     third_body_positions,
     acceleration_partials,
     natural_acceleration,
@@ -48,18 +49,6 @@ N_BASE = 13
 N_UNKNOWN = 6
 N_STM = N_BASE + 12 * N_UNKNOWN
 IDX_DV = 12
-
-
-@nb.njit(cache=True, inline="always")
-def _add_tidal_gradient(r, bx, by, bz, mu, G):
-    """∂/∂r of −μ (r − r_b)/|r − r_b|³ (eqs 4.37-4.39, Earth and Sun terms)."""
-    d = (r[0] - bx, r[1] - by, r[2] - bz)
-    d2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2]
-    d3 = d2 * sqrt(d2)
-    d5 = d3 * d2
-    for i in range(3):
-        for j in range(3):
-            G[i, j] += mu * (3.0 * d[i] * d[j] / d5 - (1.0 / d3 if i == j else 0.0))
 
 
 @nb.njit(cache=True)
@@ -82,9 +71,9 @@ def point_mass_partials(t, r, m, cp, Ar):
     if pi[PI_EARTH] != 0 or pi[PI_SUN] != 0:
         ex, ey, ez, sx, sy, sz = third_body_positions(t, m)
         if pi[PI_EARTH] != 0:
-            _add_tidal_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
+            third_body_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
         if pi[PI_SUN] != 0:
-            _add_tidal_gradient(r, sx, sy, sz, pf[PF_MU_SUN], Ar)
+            third_body_gradient(r, sx, sy, sz, pf[PF_MU_SUN], Ar)
 
 
 @nb.njit(cache=True)

@@ -91,7 +91,8 @@ def _third_body(r, bx, by, bz, mu, out):
 
 
 @nb.njit(cache=True, inline="always")
-def _third_body_gradient(r, bx, by, bz, mu, G):
+def third_body_gradient(r, bx, by, bz, mu, G):
+    """Adds ∂/∂r of the tidal acceleration of a body at (bx, by, bz) to G (for compiled code)."""
     dx, dy, dz = r[0] - bx, r[1] - by, r[2] - bz
     d2 = dx * dx + dy * dy + dz * dz
     d3 = d2 * np.sqrt(d2)
@@ -172,10 +173,10 @@ def _with_partials(t, r, v, m, out, Ar, Av):
         ex, ey, ez, sx, sy, sz = third_body_positions(t, m)
         if pi[PI_EARTH] != 0:
             _third_body(r, ex, ey, ez, pf[PF_MU_EARTH], out)
-            _third_body_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
+            third_body_gradient(r, ex, ey, ez, pf[PF_MU_EARTH], Ar)
         if pi[PI_SUN] != 0:
             _third_body(r, sx, sy, sz, pf[PF_MU_SUN], out)
-            _third_body_gradient(r, sx, sy, sz, pf[PF_MU_SUN], Ar)
+            third_body_gradient(r, sx, sy, sz, pf[PF_MU_SUN], Ar)
     wx, wy, wz, dx, dy, dz = _frame_rate(t, m)
     _add_frame_terms(r, v, wx, wy, wz, dx, dy, dz, out)
     # ∂/∂r of −ω×(ω×r) − ω̇×r = |ω|² I − ω ωᵀ − [ω̇]× ; ∂/∂v of −2ω×v = −2[ω]×
