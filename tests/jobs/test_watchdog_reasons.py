@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from orbitdeck.jobs.executors import integrator_failure, stall_failure, time_reached
+from orbitdeck.execution.worker_common import integrator_failure, stall_failure, time_reached
 
 
 def test_integrator_give_up_is_a_failure_with_the_time_reached():

@@ -20,12 +20,14 @@ from fastapi.responses import JSONResponse
 from orbitdeck.api.routes import docs, exports, health, jobs, presets, share, sweeps
 from orbitdeck.api.security import GuardMiddleware, SecurityHeadersMiddleware
 from orbitdeck.api.settings import Settings, get_settings
-from orbitdeck.jobs.executors import DaskExecutor, LocalProcessPool, import_plugins
+from orbitdeck.execution.dask_executor import DaskExecutor
+from orbitdeck.execution.local_pool import LocalProcessPool
+from orbitdeck.execution.worker_common import import_plugins
 from orbitdeck.jobs.results import ResultFiles
-from orbitdeck.jobs.service import JobNotFound, JobService, QueueFull, ResultGone, ResultNotReady
+from orbitdeck.execution.service import JobNotFound, JobService, QueueFull, ResultGone, ResultNotReady
 from orbitdeck.jobs.specs import SpecError, spec_json_schema
-from orbitdeck.jobs.store import JobStore
-from orbitdeck.jobs.sweeps import SweepRequest
+from orbitdeck.execution.store import JobStore
+from orbitdeck.execution.sweeps import SweepRequest
 
 log = logging.getLogger("orbitdeck.api")
 

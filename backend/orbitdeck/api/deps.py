@@ -7,7 +7,7 @@ import secrets
 from fastapi import Header, HTTPException, Request
 
 from orbitdeck.api.settings import Settings
-from orbitdeck.jobs.service import JobService
+from orbitdeck.execution.service import JobService
 
 
 def get_service(request: Request) -> JobService:

@@ -12,7 +12,7 @@ from orbitdeck.api.schemas import ERRORS_404
 from orbitdeck.jobs import exports
 from orbitdeck.api import offload
 from orbitdeck.jobs.results import safe_filename
-from orbitdeck.jobs.service import GONE_MESSAGE, JobService, ResultGone
+from orbitdeck.execution.service import GONE_MESSAGE, JobService, ResultGone
 
 router = APIRouter(prefix="/api/jobs", tags=["exports"])
 

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Depends
 
 from orbitdeck.api.deps import get_service
 from orbitdeck.api.schemas import Health
-from orbitdeck.jobs.service import JobService
+from orbitdeck.execution.service import JobService
 
 router = APIRouter(prefix="/api", tags=["health"])
 

@@ -14,9 +14,9 @@ from fastapi.responses import FileResponse, JSONResponse, Response, StreamingRes
 
 from orbitdeck.api.deps import get_service, is_admin
 from orbitdeck.api.schemas import ERRORS_404, ERRORS_422, JobAccepted, JobStatus, MessageBody
-from orbitdeck.jobs.service import JobService
+from orbitdeck.execution.service import JobService
 from orbitdeck.jobs.specs import SpecError
-from orbitdeck.jobs.store import FINISHED
+from orbitdeck.execution.store import FINISHED
 
 router = APIRouter(prefix="/api/jobs", tags=["jobs"])
 
@@ -216,7 +216,7 @@ def scene_file(service: JobService, job_id: str) -> Path:
     cut to ``SCENE_MAX_SAMPLES`` samples through the memory map, so its cost is bounded whatever
     the result's size) and kept next to the result. Never built in the API process."""
     from orbitdeck.api import offload
-    from orbitdeck.jobs.service import GONE_MESSAGE, ResultGone
+    from orbitdeck.execution.service import GONE_MESSAGE, ResultGone
 
     folder = service.results.folder(service.result_key(job_id))
     try:

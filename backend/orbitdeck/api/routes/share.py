@@ -16,7 +16,7 @@ from orbitdeck.api.deps import get_service
 from orbitdeck.api.routes.exports import ExportFormat, export_response
 from orbitdeck.api.routes.jobs import MAX_POINTS_LIMIT, progress_events, scene_file
 from orbitdeck.api.schemas import ERRORS_404, JobStatus, ShareLink
-from orbitdeck.jobs.service import JobService
+from orbitdeck.execution.service import JobService
 
 router = APIRouter(tags=["share"])
 

@@ -9,7 +9,7 @@ from fastapi.responses import JSONResponse
 from orbitdeck.api.deps import get_service
 from orbitdeck.api.routes.jobs import read_json_body
 from orbitdeck.api.schemas import ERRORS_404, ERRORS_422, SweepAccepted, SweepStatus
-from orbitdeck.jobs.service import JobService
+from orbitdeck.execution.service import JobService
 
 router = APIRouter(prefix="/api/sweeps", tags=["sweeps"])
 

@@ -12,13 +12,13 @@ import time
 from pathlib import Path
 from typing import Any
 
-from orbitdeck.jobs.cache import code_version, spec_hash
-from orbitdeck.jobs.costguard import check_cost
+from orbitdeck.execution.cache import code_version, spec_hash
+from orbitdeck.execution.costguard import check_cost
 from orbitdeck.jobs.results import ResultFiles
 from orbitdeck.jobs.specs import SpecError, parse_spec
 from orbitdeck.jobs.specs.common import computation_error
-from orbitdeck.jobs.store import FINISHED, JobStore, QueueFull
-from orbitdeck.jobs import sweeps
+from orbitdeck.execution.store import FINISHED, JobStore, QueueFull
+from orbitdeck.execution import sweeps
 
 __all__ = ["JobNotFound", "JobService", "QueueFull", "ResultGone", "ResultNotReady"]
 

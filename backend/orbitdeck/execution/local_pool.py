@@ -1,0 +1,357 @@
+"""Jobs on a pool of local worker processes.
+
+:class:`LocalProcessPool` takes job ids from the store (which holds the spec), keeps ``workers``
+long-lived processes (``multiprocessing``, spawn context), one job at a time each, so compiled
+kernels stay warm between jobs. One supervising thread per process forwards progress, enforces
+the time limit, and on cancel asks the job to stop (``JobCancelled`` from its progress callback)
+and kills the process if it does not within a second. A process that dies mid-job fails that job
+with the reason (exit code or signal) and is replaced; the service keeps serving. The worker
+writes the result files itself, then reports, and only then is the job marked succeeded.
+
+On start it is handed the ids the store re-queued (:meth:`JobStore.recover`), so jobs queued or
+running when the service stopped are run again, under the same id.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import logging
+import multiprocessing
+import os
+import queue
+import signal
+import threading
+import time
+from typing import Any
+
+from orbitdeck.execution.store import JobStore
+from orbitdeck.execution.worker_common import (
+    CANCEL_GRACE_S,
+    PROGRESS_SEND_INTERVAL_S,
+    PROGRESS_STORE_INTERVAL_S,
+    TimeLimitExceeded,
+    describe_exit,
+    import_plugins,
+    integrator_failure,
+    job_error_reply,
+    stall_failure,
+)
+from orbitdeck.jobs.results import ResultFiles
+
+log = logging.getLogger("orbitdeck.executors")
+
+
+def _exit_with_parent() -> None:
+    """Linux: have the kernel SIGKILL this worker when the API process dies (even by kill -9)."""
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+        PR_SET_PDEATHSIG = 1
+        libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except OSError:  # not Linux: the progress callback notices the closed pipe instead
+        pass
+
+
+class _PipeProgress:
+    """The ``progress`` callback inside a worker: forwards progress, raises on cancel."""
+
+    def __init__(self, conn, job_id: str):
+        from orbitdeck.jobs.runner import JobCancelled
+
+        self._cancelled = JobCancelled
+        self.conn = conn
+        self.job_id = job_id
+        self.last_sent = 0.0
+
+    def __call__(self, fraction: float, message: str = "") -> None:
+        now = time.monotonic()
+        if now - self.last_sent < PROGRESS_SEND_INTERVAL_S:
+            return
+        self.last_sent = now
+        try:
+            while self.conn.poll():
+                msg = self.conn.recv()
+                if msg[0] == "cancel" and msg[1] == self.job_id:
+                    raise self._cancelled(f"job {self.job_id} cancelled")
+            self.conn.send(("progress", float(fraction), str(message)[:300]))
+        except (EOFError, OSError, BrokenPipeError):
+            os._exit(3)  # the supervisor is gone: nobody wants this result
+
+
+def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
+    """Entry point of a local worker process: run jobs sent over ``conn`` until told to stop."""
+    _exit_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C goes to the API, which stops us
+    import_plugins(plugins)
+    from orbitdeck.jobs.runner import JobCancelled, run_job
+    from orbitdeck.jobs.specs import SpecError
+    from orbitdeck.execution.sweeps import summarize_result
+
+    files = ResultFiles(results_dir)
+    while True:
+        try:
+            msg = conn.recv()
+        except (EOFError, OSError):
+            os._exit(0)
+        if msg[0] == "stop":
+            return
+        if msg[0] != "run":
+            continue  # a late cancel for a job that already ended
+        _, job_id, spec = msg
+        try:
+            result = run_job(spec, _PipeProgress(conn, job_id))
+            failure = integrator_failure(result)
+            if failure is not None:
+                reply = ("error", *failure)
+            else:
+                summary = summarize_result(result)
+                files.write(job_id, result)
+                reply = ("done", str(result.get("status", "")), summary)
+        except JobCancelled:
+            reply = ("cancelled",)
+        except SpecError as exc:
+            reply = ("error", f"invalid spec: {exc}", "")
+        except Exception as exc:  # the job's own failure: reported, the worker lives on
+            reply = job_error_reply(job_id, exc)
+        try:
+            conn.send(reply)
+        except (EOFError, OSError):
+            os._exit(0)
+
+
+# ---------------------------------------------------------------------------------------------
+# Local pool
+# ---------------------------------------------------------------------------------------------
+class _Slot(threading.Thread):
+    """Supervises one worker process and the job it runs."""
+
+    def __init__(self, pool: "LocalProcessPool", index: int):
+        super().__init__(name=f"orbitdeck-worker-{index}", daemon=True)
+        self.pool = pool
+        self.proc = None
+        self.conn = None
+        self.job_id: str | None = None
+
+    # -- process management
+    def spawn(self) -> None:
+        ctx = multiprocessing.get_context("spawn")
+        parent, child = ctx.Pipe(duplex=True)
+        proc = ctx.Process(
+            target=_worker_main,
+            args=(child, str(self.pool.results.root), self.pool.plugins),
+            name=f"orbitdeck-worker-{self.name[-1]}",
+            daemon=True,
+        )
+        proc.start()
+        child.close()
+        self.proc, self.conn = proc, parent
+
+    def kill(self) -> None:
+        if self.proc is not None:
+            if self.proc.is_alive():
+                self.proc.kill()
+            self.proc.join(timeout=5)
+        if self.conn is not None:
+            self.conn.close()
+        self.proc = self.conn = None
+
+    def pid(self) -> int | None:
+        return self.proc.pid if self.proc is not None else None
+
+    # -- main loop
+    def run(self) -> None:
+        store = self.pool.store
+        while not self.pool.stopping.is_set():
+            try:
+                job_id = self.pool.queue.get(timeout=0.5)
+            except queue.Empty:
+                continue
+            if job_id is None:
+                break
+            spec = store.claim(job_id)
+            if spec is None:
+                continue  # cancelled meanwhile, or already taken
+            self.job_id = job_id
+            try:
+                self._run_one(job_id, spec)
+            except Exception as exc:  # supervisor bug: never leave a job "running" silently
+                log.exception("supervising job %s", job_id)
+                store.finish_failed(job_id, f"internal error supervising the job: {exc}",
+                                    f"see the server log for job {job_id}")
+                self.kill()
+            finally:
+                self.job_id = None
+                self.pool.cancel_events.pop(job_id, None)
+        if self.conn is not None and self.proc is not None and self.proc.is_alive():
+            try:
+                self.conn.send(("stop",))
+                self.proc.join(timeout=2)
+            except OSError:
+                pass
+        self.kill()
+
+    def _run_one(self, job_id: str, spec: dict) -> None:
+        store, pool = self.pool.store, self.pool
+        cancel = pool.cancel_events.setdefault(job_id, threading.Event())
+        if self.proc is None or not self.proc.is_alive():
+            self.kill()
+            self.spawn()
+        try:
+            self.conn.send(("run", job_id, spec))
+        except OSError:
+            self._crashed(job_id)
+            return
+        deadline = time.monotonic() + pool.time_limit_s
+        last_store = 0.0
+        pending: tuple[float, str] | None = None
+        last_seen: tuple[float, str] = (0.0, "")
+        last_advance = time.monotonic()
+        while True:
+            if pool.stopping.is_set():
+                self.kill()  # the job stays "running" in the store and is re-run on restart
+                return
+            try:
+                ready = self.conn.poll(0.05)
+                msg = self.conn.recv() if ready else None
+            except (EOFError, OSError):
+                self._crashed(job_id)
+                return
+            if msg is not None:
+                kind = msg[0]
+                if kind == "progress":
+                    pending = (msg[1], msg[2])
+                    if pending != last_seen:
+                        last_seen, last_advance = pending, time.monotonic()
+                elif kind == "done":
+                    store.finish_succeeded(job_id, job_id, msg[1], msg[2])
+                    return
+                elif kind == "error":
+                    store.finish_failed(job_id, msg[1], msg[2])
+                    return
+                elif kind == "cancelled":
+                    store.finish_cancelled(job_id, "cancelled by request")
+                    return
+            elif not self.proc.is_alive():
+                self._crashed(job_id)
+                return
+            now = time.monotonic()
+            if now - last_store >= PROGRESS_STORE_INTERVAL_S:
+                if pending is not None:
+                    flagged = store.set_progress(job_id, pending[0], pending[1])
+                    pending = None
+                else:
+                    row = store.row(job_id)
+                    flagged = bool(row and row.cancel_requested)
+                last_store = now
+                if flagged:
+                    cancel.set()
+            if cancel.is_set():
+                self._stop_for_cancel(job_id)
+                return
+            if pool.stall_s and now - last_advance > pool.stall_s:
+                self.kill()
+                self.spawn()
+                store.finish_failed(job_id, *stall_failure(pool.stall_s, spec, last_seen[0]))
+                return
+            if now > deadline:
+                self.kill()
+                self.spawn()
+                store.finish_failed(
+                    job_id,
+                    f"time limit of {pool.time_limit_s:g} s exceeded; the worker process was stopped",
+                    "the service's per-job limit is ORBITDECK_JOB_TIME_LIMIT_S; shorten duration_days "
+                    "or raise output_step_s",
+                )
+                return
+
+    def _stop_for_cancel(self, job_id: str) -> None:
+        store = self.pool.store
+        try:
+            self.conn.send(("cancel", job_id))
+            end = time.monotonic() + CANCEL_GRACE_S
+            while time.monotonic() < end:
+                if self.conn.poll(0.05):
+                    msg = self.conn.recv()
+                    if msg[0] == "cancelled":
+                        store.finish_cancelled(job_id, "cancelled by request; the job stopped")
+                        return
+                    if msg[0] == "done":
+                        store.finish_succeeded(job_id, job_id, msg[1], msg[2])
+                        return
+                    if msg[0] == "error":
+                        store.finish_failed(job_id, msg[1], msg[2])
+                        return
+        except (EOFError, OSError):
+            pass
+        self.kill()
+        self.spawn()
+        store.finish_cancelled(job_id, "cancelled by request; the worker process was killed")
+
+    def _crashed(self, job_id: str) -> None:
+        proc = self.proc
+        if proc is not None:
+            proc.join(timeout=2)
+        reason = describe_exit(proc.exitcode if proc is not None else None)
+        self.kill()
+        self.pool.store.finish_failed(
+            job_id,
+            f"the worker process died while running the job ({reason})",
+            "the process running this job ended abruptly (killed, out of memory, or a crash in "
+            "compiled code); the service replaced it and keeps serving. Re-submit to retry.",
+        )
+        if not self.pool.stopping.is_set():
+            self.spawn()
+
+
+class LocalProcessPool:
+    """``workers`` separate processes on this machine (spawn context)."""
+
+    def __init__(
+        self,
+        store: JobStore,
+        results: ResultFiles,
+        workers: int = 2,
+        time_limit_s: float = 3600.0,
+        plugins: Iterable[str] = (),
+        stall_s: float = 0.0,
+    ):
+        self.store = store
+        self.results = results
+        self.time_limit_s = time_limit_s
+        self.stall_s = stall_s  # watchdog: fail a job without progress for this long (0 = off)
+        self.plugins = list(plugins)
+        self.queue: "queue.Queue[str | None]" = queue.Queue()
+        self.cancel_events: dict[str, threading.Event] = {}
+        self.stopping = threading.Event()
+        self.slots = [_Slot(self, i) for i in range(workers)]
+
+    def start(self, queued_ids: Iterable[str] = ()) -> None:
+        for slot in self.slots:
+            slot.spawn()
+        for job_id in queued_ids:
+            self.queue.put(job_id)
+        for slot in self.slots:
+            slot.start()
+
+    def submit(self, job_id: str) -> None:
+        self.queue.put(job_id)
+
+    def cancel(self, job_id: str) -> None:
+        self.cancel_events.setdefault(job_id, threading.Event()).set()
+
+    def stop(self) -> None:
+        self.stopping.set()
+        for _ in self.slots:
+            self.queue.put(None)
+        for slot in self.slots:
+            if slot.is_alive():
+                slot.join(timeout=10)
+            slot.kill()
+
+    def describe(self) -> dict:
+        return {
+            "executor": "local",
+            "workers": len(self.slots),
+            "worker_pids": [s.pid() for s in self.slots],
+            "busy": sum(1 for s in self.slots if s.job_id is not None),
+        }
