@@ -20,6 +20,9 @@ import numpy as np
 from numba import types
 from scipy.integrate._ivp import dop853_coefficients as _dc
 
+from orbitdeck.propagation.dense_output import DENSE_DOP853, event_crossed, locate_crossing
+from orbitdeck.propagation.dense_output import dop853_dense as _dense_eval
+
 f8 = types.float64
 i8 = types.int64
 vec = types.float64[::1]
@@ -63,21 +66,6 @@ def _rms_norm(x, scale):
     return np.sqrt(s / x.shape[0])
 
 
-@nb.njit(cache=True)
-def _dense_eval(F, y_old, x, out):
-    """DOP853 dense output at fraction x of the step (SciPy's Dop853DenseOutput)."""
-    n = y_old.shape[0]
-    for i in range(n):
-        out[i] = 0.0
-    for j in range(7):
-        row = 6 - j
-        for i in range(n):
-            out[i] += F[row, i]
-            out[i] *= x if j % 2 == 0 else (1.0 - x)
-    for i in range(n):
-        out[i] += y_old[i]
-
-
 @nb.njit(cache=True, inline="always")
 def _stage(rhs, m, s, t, h, y, K, ytmp):
     """Runge-Kutta stage s: K[s] = f(t + c_s h, y + h Σ_j a_sj K[j])."""
@@ -87,15 +75,6 @@ def _stage(rhs, m, s, t, h, y, K, ytmp):
             acc += A[s, j] * K[j, i]
         ytmp[i] = y[i] + h * acc
     rhs(t + C[s] * h, ytmp, m, K[s])
-
-
-@nb.njit(cache=True)
-def _event_crossed(g0, g1, direction):
-    if direction >= 0 and g0 < 0.0 <= g1:
-        return True
-    if direction <= 0 and g0 > 0.0 >= g1:
-        return True
-    return False
 
 
 @nb.njit(RESULT_TYPE(RhsType, EventType, MODEL_TYPE, f8, vec, f8, vec, f8, vec, f8, i8, ivec, ivec, i8, f8),
@@ -226,7 +205,7 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
         if n_events > 0:
             event(t_new, y_new, m, g_new)
             for k in range(n_events):
-                if _event_crossed(g_old[k], g_new[k], ev_direction[k]):
+                if event_crossed(g_old[k], g_new[k], ev_direction[k]):
                     n_cross += 1
         need_dense = n_cross > 0 or (out_i < n_out_total and t_out[out_i] <= t_new)
         if need_dense:
@@ -245,35 +224,12 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
                     F[3 + r, i] = hs * acc
         t_stop = t_new
         if n_cross > 0:
-            # Locate each crossing on the dense output (Illinois-modified regula falsi)
+            # Locate each crossing on the dense output
             for k in range(n_events):
                 root_t[k] = np.inf
-                if not _event_crossed(g_old[k], g_new[k], ev_direction[k]):
+                if not event_crossed(g_old[k], g_new[k], ev_direction[k]):
                     continue
-                xa, xb = 0.0, 1.0
-                ga, gb = g_old[k], g_new[k]
-                side = 0
-                xc = 1.0
-                for _ in range(100):
-                    x_prev = xc
-                    xc = xb - gb * (xb - xa) / (gb - ga) if gb != ga else 0.5 * (xa + xb)
-                    if not (xa <= xc <= xb):
-                        xc = 0.5 * (xa + xb)
-                    _dense_eval(F, y, xc, ytmp)
-                    event(t + xc * hs, ytmp, m, g_tmp)
-                    gc = g_tmp[k]
-                    if gc == 0.0 or abs(xc - x_prev) * hs < 1e-10 or (xb - xa) * hs < 1e-10:
-                        break
-                    if (gc < 0.0) == (ga < 0.0):
-                        xa, ga = xc, gc
-                        if side == -1:
-                            gb *= 0.5
-                        side = -1
-                    else:
-                        xb, gb = xc, gc
-                        if side == 1:
-                            ga *= 0.5
-                        side = 1
+                xc = locate_crossing(DENSE_DOP853, F, y, event, m, k, t, hs, g_old[k], g_new[k], ytmp, g_tmp)
                 root_t[k] = t + xc * hs
             order = np.argsort(root_t[:n_events])
             for q in range(n_events):
