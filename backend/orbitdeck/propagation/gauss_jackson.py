@@ -124,11 +124,12 @@ def gauss_jackson_start(rhs, m, t0, h, nodes, acc, sums, coef):
         sums[1, i] = s2
 
 
-@nb.njit(GJ_RESULT_TYPE(RhsType, EventType, MODEL_TYPE, f8, f8, i8, i8, vec, mat, mat, vec, i8, ivec, ivec, mat),
-         cache=True)
-def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, y, acc, sums, t_out, n_events, ev_terminal,
-                        ev_direction, coef):
-    """Steps from node k_begin to k_end (t_k = t0 + k h) with PECE Gauss-Jackson.
+@nb.njit(GJ_RESULT_TYPE(RhsType, EventType, MODEL_TYPE, f8, f8, i8, i8, i8, f8, vec, mat, mat, vec, i8, ivec, ivec,
+                        mat), cache=True)
+def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, k_last, t_last, y, acc, sums, t_out, n_events,
+                        ev_terminal, ev_direction, coef):
+    """Steps from node k_begin to k_end (t_k = t0 + k h; node k_last is exactly t_last, the end of the
+    run) with PECE Gauss-Jackson.
 
     ``y`` (state at node k_begin), ``acc`` (accelerations at nodes k−8…k) and ``sums`` (¹s, ²s at
     node k) are updated in place, so that the next call continues. Returns the DOP853-shaped
@@ -167,7 +168,7 @@ def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, y, acc, sums, t_ou
             status = itg.STATUS_EVENT_BUFFER_FULL
             break
         t_n = t0 + k * h
-        t_new = t0 + (k + 1) * h
+        t_new = t_last if k + 1 == k_last else t0 + (k + 1) * h
         y_old[:] = y
         # Predict
         for i in range(q):
@@ -243,7 +244,7 @@ def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, y, acc, sums, t_ou
 
 
 def grid_step(span_s: float, step_s: float) -> tuple[int, float]:
-    """The number of steps and the step that put t_end on a node, no longer than ``step_s``."""
+    """The number of steps n and the step h = span / n ≤ ``step_s`` (node n is t_end)."""
     n = max(1, math.ceil(span_s / step_s - 1e-9))
     return n, span_s / n
 
@@ -313,8 +314,8 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
             while k < k_end:
                 sel_end = int(np.searchsorted(t_out, t0 + k_end * h, side="right")) if k_end < n_grid else len(t_out)
                 chunk_out = t_out[out_start:sel_end]
-                r = gauss_jackson_steps(rhs, lunar_events, m, t0, h, k, int(k_end), y, acc, sums, chunk_out, n_ev,
-                                        term, direc, coef)
+                r = gauss_jackson_steps(rhs, lunar_events, m, t0, h, k, int(k_end), n_grid, t_end, y, acc, sums,
+                                        chunk_out, n_ev, term, direc, coef)
                 y_rows, n_rows, ev_t, ev_k, ev_y, _, code, k_reached, nf, t_fin, y_fin = r
                 collect(y_rows[:n_rows], chunk_out[:n_rows], ev_t, ev_k, ev_y)
                 out_start += n_rows

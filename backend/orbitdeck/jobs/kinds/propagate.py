@@ -156,6 +156,11 @@ def run(spec, progress) -> dict:
 
         traj = propagate_adams(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.rtol, spec.integrator.atol_km,
                                progress=progress, events=event_config(spec))
+    elif spec.integrator.method == "gauss_jackson":
+        from orbitdeck.propagation.gauss_jackson import propagate_gauss_jackson
+
+        traj = propagate_gauss_jackson(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.gauss_jackson_step_s(),
+                                       progress=progress, events=event_config(spec))
     else:
         traj = propagate(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.rtol, spec.integrator.atol_km,
                          progress=progress, events=event_config(spec), h_max=spec.integrator.max_step_s or 0.0)

@@ -239,6 +239,16 @@ class ControlSpec(LunarScenario):
         )
 
     @model_validator(mode="after")
+    def _adaptive_integrator_only(self):
+        if self.integrator.method == "gauss_jackson":
+            raise _field_error(
+                "ControlSpec", ("integrator", "method"), "gauss_jackson",
+                "control arcs (state, costates, transition matrices) are integrated by the adaptive DOP853; "
+                "gauss_jackson is for propagate jobs; allowed 'dop853' (or 'adams')",
+            )
+        return self
+
+    @model_validator(mode="after")
     def _mean_rotation_only(self):
         if self.perturbations.rotation != "mean":
             raise _field_error(

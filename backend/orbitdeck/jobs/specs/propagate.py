@@ -127,18 +127,68 @@ class Perturbations(StrictModel):
     )
 
 
+# Gauss-Jackson's fixed step: bounds, and the steps per revolution of the initial orbit it needs to
+# stay accurate (8th order; 20 days of LP165P 25x25: 30 s = 236 steps per revolution -> 5 mm).
+GJ_DEFAULT_STEP_S = 30.0
+GJ_MIN_STEP_S = 0.5
+GJ_MAX_STEP_S = 600.0
+GJ_MIN_STEPS_PER_REV = 60
+
+
 class Integrator(StrictModel):
-    method: Literal["dop853", "adams"] = Field(
+    """DOP853 is the default: it controls its error (rtol, atol_km) on any orbit, eccentric or
+    impacting, and it is what the control arcs use. ``gauss_jackson`` is the fast choice for long
+    near-circular propagations (2 evaluations per step against DOP853's 12): its accuracy is set by
+    ``step_s``, not by rtol/atol_km."""
+
+    method: Literal["dop853", "adams", "gauss_jackson"] = Field(
         "dop853",
-        description="dop853 = compiled Dormand-Prince 8(5,3) (default); adams = variable-order Adams (LSODA, "
-        "like the thesis' ode113), slower, for cross-checks",
+        description="dop853 = compiled Dormand-Prince 8(5,3), adaptive, error-controlled by rtol/atol_km (default); "
+        "gauss_jackson = compiled fixed-step 8th-order Gauss-Jackson (step_s sets its accuracy; fastest for long "
+        "near-circular runs); adams = variable-order Adams (LSODA, like the thesis' ode113), slower, for cross-checks",
     )
-    rtol: float = Field(1e-12, ge=1e-15, le=1e-3, description="relative tolerance")
-    atol_km: float = Field(1e-9, ge=1e-15, le=1.0, description="absolute position tolerance [km]")
+    rtol: float = Field(1e-12, ge=1e-15, le=1e-3, description="relative tolerance (dop853, adams)")
+    atol_km: float = Field(1e-9, ge=1e-15, le=1.0, description="absolute position tolerance [km] (dop853, adams)")
     max_step_s: float | None = Field(
         None, ge=MIN_MAX_STEP_S, le=86400.0,
         description=f"largest step [s]; at least {MIN_MAX_STEP_S} s and duration / {MAX_FORCED_STEPS:,} steps",
     )
+    step_s: float | None = Field(
+        None, description=f"gauss_jackson's fixed step [s] (null: {GJ_DEFAULT_STEP_S:g} s); allowed "
+        f"{GJ_MIN_STEP_S:g}..{GJ_MAX_STEP_S:g} s and at least {GJ_MIN_STEPS_PER_REV} steps per revolution of the "
+        "initial orbit; only with method gauss_jackson",
+    )
+
+    @model_validator(mode="after")
+    def _step_for_gauss_jackson(self):
+        if self.step_s is None:
+            return self
+        if self.method != "gauss_jackson":
+            raise_at("Integrator", ("step_s",), self.step_s,
+                     f"integrator.step_s is the fixed step of method gauss_jackson (got method {self.method!r}); "
+                     "allowed: null, or set method to 'gauss_jackson'")
+        if not GJ_MIN_STEP_S <= self.step_s <= GJ_MAX_STEP_S:
+            raise_at("Integrator", ("step_s",), self.step_s,
+                     f"integrator.step_s = {self.step_s:g} s; allowed {GJ_MIN_STEP_S:g} <= step_s <= "
+                     f"{GJ_MAX_STEP_S:g} s")
+        return self
+
+    def gauss_jackson_step_s(self) -> float:
+        return GJ_DEFAULT_STEP_S if self.step_s is None else self.step_s
+
+
+def _initial_period_s(initial: "InitialState") -> float | None:
+    """Kepler period of the initial orbit about the Moon (None when unbound), for the step check."""
+    if initial.elements is not None:
+        a = initial.elements.a_km
+    else:
+        r = math.hypot(*initial.cartesian.r_km)
+        v = math.hypot(*initial.cartesian.v_kms)
+        inv_a = 2.0 / r - v * v / MU_FOR_VALIDATION
+        if inv_a <= 0.0:
+            return None
+        a = 1.0 / inv_a
+    return 2.0 * math.pi * math.sqrt(a**3 / MU_FOR_VALIDATION)
 
 
 class Events(StrictModel):
@@ -208,6 +258,21 @@ class LunarScenario(StrictModel):
                 f"{n:,.0f} samples; allowed at most {MAX_SAMPLES:,} samples per job: output_step_s >= "
                 f"{math.ceil(span_s / (MAX_SAMPLES - 1)):g} s fits (or shorten duration_days)"
             )
+        ig = self.integrator
+        if ig.method == "gauss_jackson":
+            step = ig.gauss_jackson_step_s()
+            period = _initial_period_s(self.initial)
+            if period is not None and period / step < GJ_MIN_STEPS_PER_REV:
+                raise_at(type(self).__name__, ("integrator", "step_s"), step,
+                    f"integrator.step_s = {step:g} s gives {period / step:.1f} steps per revolution of the initial "
+                    f"orbit (period {period:.0f} s); gauss_jackson needs at least {GJ_MIN_STEPS_PER_REV}: allowed "
+                    f"{GJ_MIN_STEP_S:g} <= step_s <= {max(GJ_MIN_STEP_S, period / GJ_MIN_STEPS_PER_REV):.3g} s "
+                    "(or method dop853)")
+            if span_s / step > MAX_FORCED_STEPS:
+                raise_at(type(self).__name__, ("integrator", "step_s"), step,
+                    f"integrator.step_s = {step:g} s over duration_days = {self.duration_days:g} gives "
+                    f"{span_s / step:,.0f} steps; allowed at most {MAX_FORCED_STEPS:,} steps: integrator.step_s >= "
+                    f"{span_s / MAX_FORCED_STEPS:.3g} s fits")
         h = self.integrator.max_step_s
         if h is not None and span_s / h > MAX_FORCED_STEPS:
             raise_at(type(self).__name__, ("integrator", "max_step_s"), h,
