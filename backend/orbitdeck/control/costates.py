@@ -9,7 +9,8 @@ truncated field plus the centrifugal and third-body tidal terms (``acceleration_
 = 1 uses the thesis' point-mass partials 4.37-4.39 (central Moon, Earth, Sun, centrifugal) while
 the state still feels the full field. A_v is the Coriolis matrix (4.37e, 4.38d).
 
-State layout: y = [r(3), v(3), λ_r(3), λ_v(3), Δv(1)] (13), Δv = ∫|u| dt in km/s.
+State layout: y = [r(3), v(3), λ_r(3), λ_v(3), Δv(1)] (13), Δv = ∫|u| dt in km/s (with an Isp that follows
+the power, ∫|u| c_ref/c dt: the mass variable, ``control.power``).
 With the variational equations (``state_costate_stm_rhs``) 12×6 more entries follow: the
 columns Φ_j = ∂y[0:12]/∂λ_j(t0), stored column after column. Their equations linearize the
 system above; ∂/∂x of A_rᵀλ_v (a third derivative of the potential) is taken for the central
@@ -33,7 +34,7 @@ from orbitdeck.control.cost import (
     optimal_control_capped,
     state_cost_and_gradient,
 )
-from orbitdeck.control.power import cap_now
+from orbitdeck.control.power import cap_now, mass_rate_factor
 from orbitdeck.physics.dynamics import (
     PF_MU_EARTH,
     PF_MU_SUN,
@@ -102,7 +103,7 @@ def _base_rhs(t, y, m, out, a, Ar, Av, u, g):
     """Fills out[0:13]; leaves a, A_r, A_v, u and g = ∂L/∂x for the variational part."""
     cp = m[5]
     _dynamics_and_partials(t, y, m, cp, a, Ar, Av)
-    optimal_control_capped(y[9:12], cp, cap_now(t, y[0:3], y[IDX_DV], m, cp), u)
+    optimal_control_capped(y[9:12], cp, cap_now(t, y[0:6], y[IDX_DV], m, cp), u)
     state_cost_and_gradient(t, y[0:6], cp, g)
     for i in range(3):
         out[i] = y[3 + i]
@@ -110,7 +111,8 @@ def _base_rhs(t, y, m, out, a, Ar, Av, u, g):
     for i in range(3):
         out[6 + i] = -(Ar[0, i] * y[9] + Ar[1, i] * y[10] + Ar[2, i] * y[11]) - g[i]
         out[9 + i] = -y[6 + i] - (Av[0, i] * y[9] + Av[1, i] * y[10] + Av[2, i] * y[11]) - g[3 + i]
-    out[IDX_DV] = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    un = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    out[IDX_DV] = un * mass_rate_factor(un, y[IDX_DV], cp)   # |u| (c_ref/c: the Isp of the operating point)
 
 
 @nb.njit(RHS_SIG, cache=True)
@@ -176,7 +178,7 @@ def state_costate_stm_rhs(t, y, m, out):
     T = np.empty((3, 3))
     _central_third_derivative(y[0:3], y[9:12], cp[CP_MU], T)
     D = np.empty((3, 3))
-    control_jacobian_capped(y[9:12], cp, cap_now(t, y[0:3], y[IDX_DV], m, cp), D)
+    control_jacobian_capped(y[9:12], cp, cap_now(t, y[0:6], y[IDX_DV], m, cp), D)
     du = np.empty(3)
     for j in range(N_UNKNOWN):
         b = N_BASE + 12 * j

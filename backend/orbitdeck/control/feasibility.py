@@ -10,7 +10,9 @@ Floors (what ANY control must spend to turn the node at Ω̇_ss when nature turn
 
 v = √(μ/a); Ω̇_nat from ``physics.node_rate`` (J2 and the Earth's and Sun's averaged tides). With a power
 model the thruster's maximum is taken at its time-averaged availability (∫φ dt / T, the light): a lower bound
-on what the floor needs, since shadow may fall where out-of-plane thrust works best.
+on what the floor needs, since shadow may fall where out-of-plane thrust works best. The duty cycle the light
+allows (the fraction of the time the thruster can run at all, φ > 0) raises the floor on the thrust while it
+runs: F_floor / duty (``thrust_floor_when_runnable_N``); a thruster below it cannot hold the rate either.
 """
 
 from __future__ import annotations
@@ -55,20 +57,27 @@ def verdict(*, thruster: str, thrust_available_N: float, thrust_min_N: float | N
             below_min_fraction: float | None, node_error_max_deg: float, node_error_limit_deg: float,
             node_error_first_over_s: float | None, inclination_error_max_deg: float,
             inclination_error_limit_deg: float, inclination_error_first_over_s: float | None,
-            converged: bool, softened_arcs: int, availability: float = 1.0) -> dict:
+            converged: bool, softened_arcs: int, availability: float = 1.0, runnable_fraction: float = 1.0,
+            battery_empty_at_s: float | None = None) -> dict:
     """``result.feasibility``: floors, ratios, the verdict with every broken limit and when it first broke."""
     floor_N = floors.thrust_floor_N(wet_mass_kg)
     dv_floor = floors.dv_floor_ms(duration_s)
     reasons, warnings = [], []
     finite_thruster = math.isfinite(thrust_available_N)
     mean_available = thrust_available_N * availability if finite_thruster else thrust_available_N
+    floor_runnable_N = floor_N / runnable_fraction if runnable_fraction > 0 else math.inf
     if finite_thruster and mean_available < floor_N:
         light = (f" ({100 * availability:.1f} % of {thrust_available_N:.4g} N on average: the arrays' light)"
                  if availability < 1.0 else "")
         reasons.append({"limit": "physics", "t_s": 0.0,
                         "text": f"the thruster's {mean_available:.4g} N{light} is below the physical floor "
                                 f"{floor_N:.4g} N at {wet_mass_kg:.6g} kg: no control can hold the Sun-synchronous "
-                                f"node rate (feasible below {mean_available / floors.thrust_floor_per_kg_N:.5g} kg)"})
+                                f"node rate (feasible below {mean_available / floors.thrust_floor_per_kg_N:.5g} kg)"
+                                + (f"; running {100 * runnable_fraction:.1f} % of the time it needs "
+                                   f"{floor_runnable_N:.4g} N while it runs" if runnable_fraction < 1.0 else "")})
+    if battery_empty_at_s is not None:
+        reasons.append({"limit": "battery", "t_s": battery_empty_at_s,
+                        "text": f"the battery is empty at t = {battery_empty_at_s / 86400.0:.3f} d: the bus loses power"})
     if finite_thruster and first_over_thruster_s is not None:
         reasons.append({"limit": "thrust", "t_s": first_over_thruster_s,
                         "text": f"the controller asks {peak_thrust_N:.4g} N (peak at t = {peak_t_s:.1f} s); the "
@@ -103,6 +112,8 @@ def verdict(*, thruster: str, thrust_available_N: float, thrust_min_N: float | N
         "thrust_min_N": thrust_min_N,
         "thrust_availability": availability,
         "thrust_available_mean_N": mean_available if finite_thruster else None,
+        "runnable_fraction": runnable_fraction,
+        "thrust_floor_when_runnable_N": floor_runnable_N,
         "limit_thrust": limit_thrust,
         "node_rate_natural_deg_per_day": math.degrees(floors.node_rate_natural_rad_s) * 86400.0,
         "node_rate_terms_deg_per_day": {k: math.degrees(v) * 86400.0 for k, v in floors.node_rate_terms_rad_s.items()},

@@ -34,7 +34,7 @@ from scipy.integrate import solve_ivp
 
 from orbitdeck.control import cost as C
 from orbitdeck.control.costates import _dynamics_and_partials, cost_hessian_fd
-from orbitdeck.control.power import cap_now
+from orbitdeck.control.power import cap_now, mass_rate_factor
 
 _I3 = np.eye(3)
 
@@ -116,8 +116,9 @@ def receding_lqr_arc(m, cp, t0: float, t1: float, x0: np.ndarray, t_out: np.ndar
             u = np.empty(3)
             # −c λ_v, saturated at F_max/m(t) times the power factor of the light
             C.optimal_control_capped(np.ascontiguousarray(lv[3:6]), cp,
-                                     cap_now(float(tt), np.ascontiguousarray(yy[:3]), float(yy[6]), m, cp), u)
-            return np.concatenate([yy[3:6], _natural(tt, yy[:6], m, cp) + u, [np.linalg.norm(u)]])
+                                     cap_now(float(tt), np.ascontiguousarray(yy[:6]), float(yy[6]), m, cp), u)
+            un = float(np.linalg.norm(u))
+            return np.concatenate([yy[3:6], _natural(tt, yy[:6], m, cp) + u, [un * mass_rate_factor(un, float(yy[6]), cp)]])
 
         sol = solve_ivp(rhs, (t, t_next), np.concatenate([x, [dv]]), method="DOP853", rtol=rtol,
                         atol=np.concatenate([np.full(3, 1e-9), np.full(3, 1e-12), [1e-12]]), dense_output=True)

@@ -14,6 +14,11 @@ The windows are in latitude: a latitude φ is reached at argument of latitude θ
 sin φ = sin i sin θ. The time the spacecraft reaches a window edge is predicted from its
 osculating two-body orbit at the start of the segment (Kepler's equation); the latitude actually
 reached is recorded in the timeline. Regime changes use the reference β(t), known in closed form.
+
+Light (issue 16 §4): with a power model the simulation gives the scheduler ``window_power(t0, t1, x)``, the mean
+power factor over a window on the predicted path (``control.light_windows``). A B window where the thruster
+cannot run (the Moon's shadow) is not planned: Controller A flies through it and B corrects at the next lit
+crossing; ``moved`` lists every such window (the result's ``b_windows_moved``).
 """
 
 from __future__ import annotations
@@ -95,9 +100,13 @@ def time_to_argument_of_latitude(elements, theta_target: float, mu: float) -> fl
 class Scheduler:
     """Decides, at the end of each arc, the next segment: which controller, which weights, until when."""
 
-    def __init__(self, settings: ScheduleSettings, t_start: float, t_end: float):
+    def __init__(self, settings: ScheduleSettings, t_start: float, t_end: float, window_power=None,
+                 dark_below: float = 0.05):
         self.s = settings
         self.t_start, self.t_end = t_start, t_end
+        self.window_power = window_power      # (t0, t1, x_rot) → mean power factor on the window, or None
+        self.dark_below = dark_below
+        self.moved: list[dict] = []
 
     # --- regimes of the scheduled mode (closed form in β) ---------------------------------
     def reference_node(self, t: float) -> float:
@@ -176,6 +185,13 @@ class Scheduler:
             if d < (hi - lo):  # inside (a state just before the start counts as inside)
                 t_win = t + time_to_argument_of_latitude(el, hi % TWO_PI, s.mu)
                 where = "equator" if w2 > 0 and abs(((lo + hi) / 2) % pi) < 1e-6 else "pole"
+                if self.window_power is not None:
+                    phi = self.window_power(t, t_win, x_rot)
+                    if phi < self.dark_below:
+                        self.moved.append({"t0_s": t, "t1_s": min(t_end, t_win), "window": f"{where} crossing",
+                                           "power_factor_mean": phi})
+                        return Segment(t, min(t_end, t_win), "A", a_mode_label(w1, w2), w1, w2,
+                                       f"{where} crossing in shadow: B moved to the next lit crossing")
                 return Segment(t, min(t_end, t_win), "B", "B", 0.0, 0.0, f"{where} crossing", t_solve_s=t_win)
         dts = [time_to_argument_of_latitude(el, lo % TWO_PI, s.mu) for lo, _ in wins]
         t1 = min([t_end, self.next_regime_change(t)] + [t + dt for dt in dts])

@@ -35,8 +35,10 @@ from orbitdeck.control.controllers import (
     controllable_rows,
     sun_synchronous_plane,
 )
-from orbitdeck.control.power import law_with_power
-from orbitdeck.control.scheduler import Scheduler, ScheduleSettings, orbit_angles
+from orbitdeck.control import battery as BAT
+from orbitdeck.control.light_windows import DARK_MEAN, window_power_factor
+from orbitdeck.control.power import PW_BAT_UNTIL_S, law_with_power, power_params
+from orbitdeck.control.scheduler import Scheduler, ScheduleSettings, Segment, orbit_angles
 from orbitdeck.control.shooting import ArcSolution, integrate, solve_arc
 from orbitdeck.propulsion.rocket import exhaust_velocity_ms
 
@@ -115,6 +117,12 @@ class Arc:
     dense_mass_kg: np.ndarray = field(default_factory=lambda: np.empty(0))
     dense_power_factor: np.ndarray = field(default_factory=lambda: np.empty(0))   # available thrust / cap [-]
     lit_time_s: float = 0.0            # dense: ∫ φ dt, the thrust-weighted time the light allows
+    runnable_time_s: float = 0.0       # dense: time the thruster can run at all (φ > 0)
+    dv_true_kms: float = 0.0           # dense ∫|u| dt (= dv_kms unless the Isp follows the power)
+    impulse_Ns: float = 0.0            # dense ∫F dt
+    dense_power: dict = field(default_factory=dict)   # kept samples: arrays, thrusters available/used [kW], Isp, SoC
+    battery: object | None = None      # control.battery.BatteryTrack of the arc (full dense samples)
+    battery_refits: int = 0            # re-solves with the thrusters' battery use cut at the reserve
 
 
 @dataclass
@@ -129,6 +137,7 @@ class Simulation:
     x_final: np.ndarray | None = None
     wall_s: float = 0.0
     exhausted_at_s: float | None = None
+    b_windows_moved: list = field(default_factory=list)   # B windows in shadow flown by A (scheduler.moved)
 
 
 def _latitude_deg(x: np.ndarray) -> float:
@@ -163,6 +172,7 @@ def _arc_params(settings: ControlSettings, seg, mass_kg: float) -> np.ndarray:
         cp[C.CP_POWER_1AU], cp[C.CP_P_MIN], cp[C.CP_P_MAX] = pw["array_power_1au_kW"], pw["power_min_kW"], pw["power_max_kW"]
         cp[C.CP_F_MIN_FRAC], cp[C.CP_COUNT], cp[C.CP_THROTTLE] = pw["thrust_min_fraction"], pw["count"], pw["throttle"]
         cp[C.CP_CONICAL] = 1.0 if pw.get("conical", True) else 0.0
+        cp = np.concatenate([cp[:C.CP_SIZE], power_params(pw)])
     if seg.controller == "A":
         cp[C.CP_W1], cp[C.CP_W2] = seg.w1, seg.w2
     else:
@@ -205,6 +215,7 @@ def _dense_stats(td, yd, F, cp, veh: Vehicle, phi) -> dict:
     ref = veh.thrust_available_N if veh.thrust_available_N is not None else 1e-3
     out["on_time_s"] = float(w[F > 1e-3 * ref].sum())
     out["lit_time_s"] = float((w * phi).sum())
+    out["runnable_time_s"] = float(w[phi > 0.0].sum())
     if veh.thrust_min_N is not None:
         out["below_min_time_s"] = float(w[(F < veh.thrust_min_N) & (F > 1e-3 * veh.thrust_min_N)].sum())
     if veh.thrust_available_N is not None:
@@ -220,14 +231,65 @@ def _dense_stats(td, yd, F, cp, veh: Vehicle, phi) -> dict:
     return out
 
 
+def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarray, t_query: np.ndarray,
+                   tau: float, lqr: bool, guess):
+    """One arc's two-point problem solved (the controller the segment names) → (solution, problem)."""
+    if seg.controller == "A":
+        problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2, guess)
+    elif settings.terminal_target in ("plane", "controllable", "coast"):
+        rows = {"plane": (0, 1), "coast": ()}.get(settings.terminal_target)
+        if rows is None:
+            rows = controllable_rows(seg.reason)
+        problem = ControllerBPlane(cp, tau, settings.residual_rel, settings.residual_abs_kms2,
+                                   settings.plane_tol_rad, seg.horizon_s, rows=rows)
+    else:
+        problem = ControllerBFull(cp, settings.schedule.mu, settings.position_tol_km, settings.velocity_tol_kms,
+                                  seg.horizon_s)
+    if lqr:
+        sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_query, settings)
+    elif isinstance(problem, ControllerBPlane):
+        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings)
+    elif isinstance(problem, ControllerBFull):
+        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings)
+    elif cp[C.CP_BANG_EPS] > 0:
+        sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_query, settings, tau)
+        problem = sol.extra["problem"]
+    else:
+        sol = solve_arc(problem, m, t, seg.horizon_s, x, t_query, settings.solver, settings.max_iterations,
+                        settings.rtol, atol_vector(settings, cp))
+    return sol, problem
+
+
+_B_PROBE = Segment(0.0, 0.0, "B", "B", 0.0, 0.0, "light probe")
+BATTERY_REFITS = 3      # re-solves of an arc with the thrusters' battery use cut where it reaches the reserve
+
+
+def _battery_track(veh: Vehicle, td, pw: dict, e0_Wh: float):
+    """The arc's battery track on its dense samples (None without a battery)."""
+    bat = (veh.power or {}).get("battery")
+    if bat is None or len(td) < 2:
+        return None
+    net = pw["array_kW"] - veh.power.get("bus_load_kW", 0.0) - pw["thruster_used_kW"]
+    return BAT.track(td, net, pw["from_battery"], e0_Wh, bat)
+
+
 def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.ndarray, t_end: float,
              progress: Callable[[float, str], None] | None = None) -> Simulation:
     """Run the controllers arc by arc from t = 0 to t_end, switching per ``scheduler``."""
     wall = time.perf_counter()
-    sched = Scheduler(settings.schedule, 0.0, t_end)
     pf, pi, grav, eph, rot, _ = force_model.model
     mu = force_model.mu
     veh = settings.vehicle
+    window_power = None
+    if veh.power is not None and veh.thrust_cap_N is not None and settings.terminal_target != "coast":
+        def window_power(t0, t1, xx):     # B windows where the thruster cannot run are not planned (issue 16 §4)
+            cpw = _arc_params(settings, _B_PROBE, mass)
+            if battery is not None and energy_Wh <= battery["soc_min"] * battery["capacity_Wh"]:
+                cpw[PW_BAT_UNTIL_S] = t0
+            return window_power_factor((pf, pi, grav, eph, rot, cpw), cpw, t0, t1, xx, mu, settings.cp[C.CP_WM])
+    sched = Scheduler(settings.schedule, 0.0, t_end, window_power, DARK_MEAN)
+    battery = (veh.power or {}).get("battery") if veh.thrust_cap_N is not None else None
+    energy_Wh = battery["soc_initial"] * battery["capacity_Wh"] if battery else 0.0
     c_kms = veh.exhaust_kms
     t, x = 0.0, np.asarray(x0, dtype=float).copy()
     dv_total, mass = 0.0, veh.mass_kg
@@ -241,17 +303,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         a_osc = orbit_angles(x, mu, settings.cp[C.CP_WM])[0]
         tau = sqrt(abs(a_osc) ** 3 / mu)
         lqr = settings.solver == "receding-lqr" and seg.controller == "A"
-        if seg.controller == "A":
-            guess = last_lam0.get(seg.mode) if settings.warm_start else None
-            problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2, guess)
-        elif settings.terminal_target in ("plane", "controllable", "coast"):
-            rows = {"plane": (0, 1), "coast": ()}.get(settings.terminal_target)
-            if rows is None:
-                rows = controllable_rows(seg.reason)
-            problem = ControllerBPlane(cp, tau, settings.residual_rel, settings.residual_abs_kms2,
-                                       settings.plane_tol_rad, seg.horizon_s, rows=rows)
-        else:
-            problem = ControllerBFull(cp, mu, settings.position_tol_km, settings.velocity_tol_kms, seg.horizon_s)
+        guess = last_lam0.get(seg.mode) if (settings.warm_start and seg.controller == "A") else None
         last = seg.t1_s >= t_end - 1e-9
         sel = (t_out >= t) & ((t_out <= seg.t1_s) if last else (t_out < seg.t1_s))
         # a B arc is solved to the end of its window even when the run stops inside it: its terminal target
@@ -259,18 +311,21 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         t_out_seg = t_out[sel]
         t_dense = dense_grid(t, seg.t1_s)
         t_query = np.union1d(t_out_seg, t_dense)
-        if lqr:
-            sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_query, settings)
-        elif isinstance(problem, ControllerBPlane):
-            sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings)
-        elif isinstance(problem, ControllerBFull):
-            sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings)
-        elif cp[C.CP_BANG_EPS] > 0:
-            sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_query, settings, tau)
-            problem = sol.extra["problem"]
-        else:
-            sol = solve_arc(problem, m, t, seg.horizon_s, x, t_query, settings.solver, settings.max_iterations,
-                            settings.rtol, atol_vector(settings, cp))
+        if battery is not None and energy_Wh <= battery["soc_min"] * battery["capacity_Wh"]:
+            cp[PW_BAT_UNTIL_S] = t            # at the reserve: the battery no longer runs the thrusters
+        refits = 0
+        while True:
+            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess)
+            if battery is None or cp[C.CP_POWER_1AU] <= 0.0 or not sol.run.ok or refits >= BATTERY_REFITS:
+                break
+            rd = sol.run.y_out[np.isin(sol.run.t_out, t_dense)]
+            td_try = sol.run.t_out[np.isin(sol.run.t_out, t_dense)]
+            pw_try = law_with_power(rd[:, 9:12], cp, rd[:, 12], td_try, rd[:, :6], m)[2]
+            tr = _battery_track(veh, td_try, pw_try, energy_Wh)
+            if tr is None or tr.reserve_reached_s is None or tr.reserve_reached_s >= cp[PW_BAT_UNTIL_S] - 1e-3:
+                break
+            cp[PW_BAT_UNTIL_S] = tr.reserve_reached_s
+            refits += 1
         run = sol.run
         run_t, rows = run.t_out, run.y_out
         complete = len(run_t) == len(t_query)
@@ -297,7 +352,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
                 td, yd = np.append(td[keep_d], t_x), np.vstack([yd[keep_d], y_end])
                 arc_end_t, exhausted_at = t_x, t_x
         y_seg, t_seg = rows[out_mask].copy(), run_t[out_mask]
-        u_seg = law_with_power(y_seg[:, 9:12], cp, y_seg[:, 12], t_seg, y_seg[:, :3], m)[0] if len(y_seg) else np.empty((0, 3))
+        u_seg = law_with_power(y_seg[:, 9:12], cp, y_seg[:, 12], t_seg, y_seg[:, :6], m)[0] if len(y_seg) else np.empty((0, 3))
         m_seg = mass * np.exp(-y_seg[:, 12] / c_kms)
         y_seg[:, 12] += dv_total
         ts.append(t_seg)
@@ -306,10 +361,14 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         ms.append(m_seg)
         arc_dv = float(y_end[12])
         # dense thrust of the arc: F = m(t) |u(t)|
-        u_d, phi_d = law_with_power(yd[:, 9:12], cp, yd[:, 12], td, yd[:, :3], m) if len(yd) else \
-            (np.empty((0, 3)), np.empty(0))
+        u_d, phi_d, pw_d = law_with_power(yd[:, 9:12], cp, yd[:, 12], td, yd[:, :6], m)
         m_d = mass * np.exp(-yd[:, 12] / c_kms)
-        F_d = np.linalg.norm(u_d, axis=1) * 1000.0 * m_d
+        un_d = np.linalg.norm(u_d, axis=1)
+        F_d = un_d * 1000.0 * m_d
+        track = _battery_track(veh, td, pw_d, energy_Wh)
+        if track is not None:
+            energy_Wh = float(track.energy_Wh[-1])
+            pw_d["soc"] = track.energy_Wh / battery["capacity_Wh"]
         peak, t_peak = refined_peak(td, F_d) if len(F_d) else (0.0, t)
         cap = veh.thrust_cap_N
         if cap is not None and len(F_d):     # the parabola may overshoot a flat saturated top; a real excess shows
@@ -319,13 +378,18 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         x_end = y_end[:6].copy()
         mass_end = mass * np.exp(-arc_dv / c_kms)
         stats = _dense_stats(td, yd, F_d, cp, veh, phi_d)
+        dv_true = float(np.sum(0.5 * (un_d[1:] + un_d[:-1]) * np.diff(td))) if len(td) > 1 else 0.0
+        impulse = float(np.sum(0.5 * (F_d[1:] + F_d[:-1]) * np.diff(td))) if len(td) > 1 else 0.0
         arc = Arc(t, arc_end_t, seg.mode, seg.reason, sol, lam0, arc_dv, _latitude_deg(x), _latitude_deg(x_end),
                   mass_start_kg=mass, mass_end_kg=mass_end, thrust_peak_N=peak, thrust_peak_t_s=t_peak,
                   cap_bound=bool(cap is not None and len(F_d) and F_d.max() >= cap * (1.0 - 1e-6)),
                   softened=bool(sol.extra.get("softened", False)),
                   terminal_reached_fraction=sol.extra.get("terminal_reached_fraction"),
                   dense_t=td[keep], dense_thrust_N=F_d[keep], dense_mass_kg=m_d[keep],
-                  dense_power_factor=phi_d[keep], **stats)
+                  dense_power_factor=phi_d[keep], battery=track, battery_refits=refits, impulse_Ns=impulse,
+                  dv_true_kms=dv_true if cp[C.CP_POWER_1AU] > 0.0 and (veh.power or {}).get("isp_follows_power") else arc_dv,
+                  dense_power={k: np.asarray(v)[keep] for k, v in pw_d.items()} if cp[C.CP_POWER_1AU] > 0.0 else {},
+                  **stats)
         if seg.controller == "B":
             h_ref, _n = sun_synchronous_plane(seg.horizon_s, cp)
             hh = _inertial_normal(run.y_final[:6], cp[C.CP_WM])
@@ -347,4 +411,4 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             progress(min(1.0, t / t_end), f"{seg.mode} arc {len(arcs)}, t = {t / 86400.0:.3f} d, m = {mass:.3f} kg")
     cat = (lambda parts, shape: np.concatenate(parts) if parts else np.empty(shape))
     return Simulation(cat(ts, 0), cat(ys, (0, 13)), cat(us, (0, 3)), cat(ms, 0), arcs, status, t, x,
-                      time.perf_counter() - wall, exhausted_at)
+                      time.perf_counter() - wall, exhausted_at, list(sched.moved))

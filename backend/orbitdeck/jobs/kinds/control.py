@@ -11,6 +11,7 @@ from math import radians, sqrt
 import numpy as np
 
 from orbitdeck.control import cost as C
+from orbitdeck.control.battery import merge as merge_battery
 from orbitdeck.control.feasibility import sun_synchronous_floors, verdict
 from orbitdeck.control.simulation import ControlSettings, Vehicle, simulate
 from orbitdeck.control.scheduler import ScheduleSettings
@@ -27,6 +28,7 @@ CONTROL_UNITS = {
     "propellant_kg": "kg", "costates": "λ_r [cost/km], λ_v [cost·s/km] of the cost L (see controller.u_unit)",
     "node_error_deg": "deg (inertial node − Sun-synchronous reference)", "inclination_error_deg": "deg",
     "mass_kg": "kg", "propellant_used_kg": "kg",
+    "power": "t_s [s] (the arcs' dense samples), *_W [W], isp_s [s], soc [-] (state of charge), energy_balance [Wh]",
     "thrust_dense": "t_s [s], thrust_N [N], mass_kg [kg], arc [index]: samples inside every arc (≤ 10 s apart when "
                     "evaluated, 24 per arc and each arc's peak kept)",
 }
@@ -90,7 +92,39 @@ def _wrap_deg(x):
     return (np.asarray(x) + 180.0) % 360.0 - 180.0
 
 
-def _feasibility(spec, fm, x0, sim, prop, peak_arc, used, dv_ms, on_time) -> dict:
+def _power_result(sim, prop, lighting: dict | None) -> dict | None:
+    """result.power: the arrays' power, the thrusters' available and used power, Isp and state of charge at the
+    arcs' dense samples, the eclipse fraction and the battery's energy balance (control/power.py, battery.py)."""
+    pw = prop.power
+    if pw is None:
+        return None
+    arcs = [a for a in sim.arcs if a.dense_power]
+    cat = (lambda key, scale=1.0: [float(v) * scale for a in arcs for v in a.dense_power.get(key, [])])
+    out = {
+        "t_s": [float(v) for a in arcs for v in a.dense_t],
+        "array_power_W": cat("array_kW", 1000.0), "thruster_power_available_W": cat("thruster_available_kW", 1000.0),
+        "thruster_power_used_W": cat("thruster_used_kW", 1000.0),
+        "isp_s": cat("isp_fraction", prop.isp_s), "from_battery": [bool(v) for a in arcs for v in a.dense_power["from_battery"]],
+        "pointing": pw["pointing"], "normal_rtn": pw["normal_rtn"], "bus_load_W": pw["bus_load_kW"] * 1000.0,
+        "operating_points": [{"power_kW": p, "thrust_N": f * prop.thrust_max_N / (prop.count * prop.throttle),
+                              "isp_s": i * prop.isp_s} for p, f, i in pw["operating_points"]],
+        "isp_follows_power": pw["isp_follows_power"],
+        "eclipse_fraction": (lighting or {}).get("shadow_time_fraction"),
+        "battery": pw["battery"],
+    }
+    tracks = [a.battery for a in sim.arcs if a.battery is not None]
+    if tracks:
+        out["soc"] = cat("soc")
+        bal = merge_battery(tracks)
+        cap = pw["battery"]["capacity_Wh"]
+        soc_all = np.concatenate([tr.energy_Wh for tr in tracks]) / cap
+        bal.update(soc_min_reached=float(soc_all.min()), soc_max_reached=float(soc_all.max()),
+                   battery_refits=int(sum(a.battery_refits for a in sim.arcs)))
+        out["energy_balance"] = bal
+    return out
+
+
+def _feasibility(spec, fm, x0, sim, prop, peak_arc, used, dv_ms, on_time, power=None) -> dict:
     """result.feasibility: the floors at the initial orbit, ratios and the verdict (control/feasibility.py)."""
     c = spec.controller
     r, v = x0[:3], x0[3:] + np.cross([0.0, 0.0, fm.omega], x0[:3])
@@ -128,6 +162,8 @@ def _feasibility(spec, fm, x0, sim, prop, peak_arc, used, dv_ms, on_time) -> dic
                                                   req.inclination_error_max_deg),
         converged=all(a.solution.converged for a in arcs), softened_arcs=sum(a.softened for a in arcs),
         availability=(sum(a.lit_time_s for a in arcs) / T if T > 0 else 1.0) if prop.power is not None else 1.0,
+        runnable_fraction=(sum(a.runnable_time_s for a in arcs) / T if T > 0 else 1.0) if prop.power is not None else 1.0,
+        battery_empty_at_s=(power or {}).get("energy_balance", {}).get("empty_at_s"),
     )
 
 
@@ -151,7 +187,7 @@ def run(spec, progress) -> dict:
     v_in_rot = sim.y[:, 3:6] + np.cross([0.0, 0.0, fm.omega], sim.y[:, :3])  # inertial velocity, rotating axes
     el = result["elements"]
     node_ref = np.degrees(cp[C.CP_OMEGA0] + cp[C.CP_SSRATE] * sim.t)
-    dv_ms = float(sum(a.dv_kms for a in sim.arcs if a.solution.converged)) * 1000.0
+    dv_ms = float(sum(a.dv_true_kms for a in sim.arcs if a.solution.converged)) * 1000.0
     prop = spec.vehicle_propulsion()
     m0 = settings.vehicle.mass_kg
     m_end = sim.arcs[-1].mass_end_kg if sim.arcs else m0
@@ -161,6 +197,8 @@ def run(spec, progress) -> dict:
     peak_arc = max(sim.arcs, key=lambda a: a.thrust_peak_N) if sim.arcs else None
     peak = peak_arc.thrust_peak_N if peak_arc else 0.0
     mean = used * c_ms / T if T > 0 else 0.0     # ∫F dt = c (m0 − m1): exact from the integrated Δv
+    if prop.power is not None and prop.power["isp_follows_power"]:      # c varies: ∫F dt from the dense samples
+        mean = sum(a.impulse_Ns for a in sim.arcs) / T if T > 0 else 0.0
     on_time = sum(a.on_time_s for a in sim.arcs)
     dense = {"t_s": [], "thrust_N": [], "mass_kg": [], "arc": [], "thrust_available_N": []}
     for k, a in enumerate(sim.arcs):
@@ -170,7 +208,8 @@ def run(spec, progress) -> dict:
         dense["thrust_N"] += a.dense_thrust_N.tolist()
         dense["mass_kg"] += a.dense_mass_kg.tolist()
         dense["arc"] += [k] * len(a.dense_t)
-    feas = _feasibility(spec, fm, x0, sim, prop, peak_arc, used, dv_ms, on_time)
+    power = _power_result(sim, prop, result.get("lighting"))
+    feas = _feasibility(spec, fm, x0, sim, prop, peak_arc, used, dv_ms, on_time, power)
     result.update({
         "u_rotating_kms2": u.tolist(),
         "u_rtn_kms2": _rtn(sim.y[:, :3], v_in_rot, u).tolist(),
@@ -204,6 +243,8 @@ def run(spec, progress) -> dict:
         "thrust_on_fraction": _fraction(thrust, settings.vehicle.thrust_cap_N, above=True),
         "thrust_off_fraction": _fraction(thrust, settings.vehicle.thrust_cap_N, above=False),
         "feasibility": feas,
+        "power": power,
+        "b_windows_moved": sim.b_windows_moved,
         "propulsion": prop.as_dict() | {"thrust_max_N": prop.thrust_max_N if np.isfinite(prop.thrust_max_N) else None},
         "conventions": {
             "u_unit": c.u_unit, "h_frame": c.h_frame, "node_error": c.node_error, "partials": c.partials,

@@ -15,6 +15,7 @@ from pydantic import Field, field_validator, model_validator
 
 from orbitdeck.jobs.specs.common import StrictModel
 from orbitdeck.propulsion import catalog
+from orbitdeck.propulsion.catalog import power_table
 
 
 class CustomThruster(StrictModel):
@@ -27,6 +28,12 @@ class CustomThruster(StrictModel):
     isp_s: float = Field(gt=0.0, le=1e5, description="specific impulse [s]")
     power_min_kW: float | None = Field(None, gt=0.0, le=1e4, description="lowest operating power of one thruster [kW]")
     power_max_kW: float | None = Field(None, gt=0.0, le=1e4, description="power at thrust_max_N of one thruster [kW]")
+    isp_min_s: float | None = Field(None, gt=0.0, le=1e5, description="specific impulse at power_min_kW [s]; none = "
+                                    "isp_s over the whole range")
+    operating_points: list[list[float]] | None = Field(
+        None, min_length=2, max_length=8,
+        description="throttle table of one thruster: rows [power_kW, thrust_N, isp_s] rising in power (replaces the "
+                    "linear law between the endpoints)")
 
     @model_validator(mode="after")
     def _floor_below_max(self):
@@ -36,12 +43,40 @@ class CustomThruster(StrictModel):
         return self
 
 
+class Battery(StrictModel):
+    """A battery on the power bus: it runs the bus where the arrays cannot and, if allowed, the thrusters."""
+
+    capacity_Wh: float = Field(gt=0.0, le=1e7, description="energy stored when full [Wh]")
+    charge_efficiency: float = Field(0.95, gt=0.0, le=1.0, description="stored / drawn from the arrays when charging [-]")
+    discharge_efficiency: float = Field(0.95, gt=0.0, le=1.0, description="delivered / taken from storage [-]")
+    soc_min: float = Field(0.3, ge=0.0, lt=1.0, description="state of charge reserved for the bus: the thrusters "
+                                                           "never draw the battery below it [-]")
+    soc_initial: float = Field(1.0, ge=0.0, le=1.0, description="state of charge at the start [-]")
+    charge_power_max_W: float | None = Field(None, gt=0.0, le=1e7, description="highest charging power drawn from "
+                                             "the arrays [W]; none = any surplus")
+    thruster_power_kW: float = Field(0.0, ge=0.0, le=1e4, description="power the battery gives the thrusters where "
+                                     "the arrays cannot run them (in shadow) [kW]; 0 = the battery never runs them")
+
+
 class Power(StrictModel):
     """Solar-electric: the thrusters run on what the arrays give (control/power.py)."""
 
     array_power_1au_kW: float = Field(gt=0.0, le=1e4, description="array power at 1 AU, fully lit [kW]")
-    pointing: Literal["sun-tracking"] = Field(
-        "sun-tracking", description="arrays kept facing the Sun (no cosine loss); body-fixed arrays are not modelled")
+    pointing: Literal["sun-tracking", "body-fixed"] = Field(
+        "sun-tracking", description="sun-tracking: the arrays face the Sun (no cosine loss); body-fixed: their normal is "
+                                    "held at normal_rtn in the orbit frame, power × max(0, cos(normal, Sun))")
+    normal_rtn: list[float] = Field(
+        [0.0, 0.0, 1.0], min_length=3, max_length=3,
+        description="body-fixed array normal in (radial, transverse, orbit normal) of the inertial orbit [-]")
+    bus_load_W: float = Field(0.0, ge=0.0, le=1e7, description="the spacecraft bus' load, served first [W]")
+    battery: Battery | None = Field(None, description="none = no battery: the thrusters run on what the arrays give")
+
+    @field_validator("normal_rtn")
+    @classmethod
+    def _unit_normal(cls, n):
+        if sum(x * x for x in n) < 1e-12:
+            raise ValueError("normal_rtn is the zero vector; give a direction in (radial, transverse, normal)")
+        return n
 
 
 @dataclass(frozen=True)
@@ -58,7 +93,7 @@ class ResolvedPropulsion:
     limit_thrust: bool
     count: int
     throttle: float
-    power: dict | None = None    # {array_power_1au_kW, power_min_kW, power_max_kW, thrust_min_fraction, count, throttle}
+    power: dict | None = None    # {array_power_1au_kW, pointing, bus_load_kW, battery, operating_points, count, …}
 
     def as_dict(self) -> dict:
         return dict(self.__dict__)
@@ -107,22 +142,30 @@ class Propulsion(StrictModel):
     def _power_range_known(self):
         if self.power is None:
             return self
-        pmin, pmax, fmin, _f = self._power_range()
-        if pmin is None or pmax is None or fmin is None:
+        try:
+            table = self._power_table()
+        except ValueError as exc:
+            raise ValueError(f"propulsion operating points: {exc}") from None
+        if table is None:
             where = "propulsion.custom.power_min_kW/power_max_kW/thrust_min_N" if self.thruster == "custom" else \
                 f"the catalog entry {self.thruster!r} (it gives no power range or minimum thrust)"
             raise ValueError(f"propulsion.power needs the thruster's power range and minimum thrust: set {where}, "
                              "or drop propulsion.power")
         if not self.limit_thrust:
             raise ValueError("propulsion.power limits the thrust by the light; allowed with limit_thrust = true")
+        bat = self.power.battery
+        if bat is not None and 0.0 < bat.thruster_power_kW < self.count * table[0][0]:
+            raise ValueError(f"propulsion.power.battery.thruster_power_kW = {bat.thruster_power_kW:g} kW cannot run "
+                             f"{self.count} thruster(s) (lowest operating power {table[0][0]:g} kW each); allowed 0 "
+                             f"or >= {self.count * table[0][0]:g} kW")
         return self
 
-    def _power_range(self):
+    def _power_table(self):
         if self.thruster == "custom":
             c = self.custom
-            return c.power_min_kW, c.power_max_kW, c.thrust_min_N, c.thrust_max_N
-        t = catalog()[self.thruster]
-        return t.power_min_kW, t.power_max_kW, t.thrust_min_N, t.thrust_max_N
+            return power_table(c.power_min_kW, c.power_max_kW, c.thrust_min_N, c.thrust_max_N, c.isp_s, c.isp_min_s,
+                               c.operating_points)
+        return catalog()[self.thruster].power_table()
 
     def resolved(self) -> ResolvedPropulsion:
         if self.thruster == "custom":
@@ -132,9 +175,16 @@ class Propulsion(StrictModel):
             one_max, one_min, isp = t.thrust_max_N, t.thrust_min_N, t.isp_s
         power = None
         if self.power is not None:
-            pmin, pmax, fmin, fmax = self._power_range()
-            power = {"array_power_1au_kW": self.power.array_power_1au_kW, "pointing": self.power.pointing,
+            table = self._power_table()
+            (pmin, fmin, _i0), (pmax, fmax, isp_ref) = table[0], table[-1]
+            pw = self.power
+            power = {"array_power_1au_kW": pw.array_power_1au_kW, "pointing": pw.pointing,
+                     "normal_rtn": list(pw.normal_rtn) if pw.pointing == "body-fixed" else None,
+                     "bus_load_kW": pw.bus_load_W / 1000.0,
+                     "battery": None if pw.battery is None else pw.battery.model_dump(),
                      "power_min_kW": pmin, "power_max_kW": pmax, "thrust_min_fraction": fmin / fmax,
+                     "operating_points": [(p, f / fmax, i / isp_ref) for p, f, i in table],
+                     "isp_follows_power": len({i for _p, _f, i in table}) > 1,
                      "count": self.count, "throttle": self.throttle}
         return ResolvedPropulsion(
             thruster=self.thruster, thrust_max_N=self.count * self.throttle * one_max, thrust_min_N=one_min,
