@@ -6,6 +6,7 @@ import { el } from "./schema_form.js";
 import { fmt, timeAxis } from "./units.js";
 import { feasibilityPanel, timeText } from "./feasibility.js";
 import { newtonsText as thrustText } from "./propulsion_editor.js";
+import { powerFigures, shadowBandTraces, withEclipses } from "./lighting_plots.js";
 
 /* global Plotly */
 
@@ -99,6 +100,7 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
     const allY = traces.flatMap((tr) => tr.y);
     const range = panel.range || finiteRange(allY);
     if (modes?.length) data.push(...bandTraces(modes, tAxis.scale, xa, ya, range[0], range[1]));
+    if (modes?.eclipses?.length) data.push(...shadowBandTraces(modes.eclipses, modes.tEnd, tAxis.scale, xa, ya, range[0], range[1]));
     traces.forEach((tr, j) => data.push({
       type: "scatter", mode: "lines", x, y: tr.y, name: tr.name, xaxis: xa, yaxis: ya,
       line: { width: 1.3, color: tr.color || COLORS[(panels.length > 1 && traces.length === 1 ? k : j) % COLORS.length], dash: tr.dash || "solid" },
@@ -167,12 +169,12 @@ export function figuresFor(result) {
 function lunarFigures(r) {
   const t = r.t_s || [];
   const tAxis = timeAxis(t.length ? t[t.length - 1] - t[0] : 0);  // days for long runs, minutes for a 0.03-day arc
-  const modes = mergedModes(r.modes);
+  const modes = withEclipses(mergedModes(r.modes), r);
   const figs = [];
   const el_ = r.elements || {};
   if (el_.a_km) {
     figs.push({
-      id: "elements", nav: "Elements", title: "Osculating elements (inertial frame)", note: modes.length ? "bands: controller mode" : "",
+      id: "elements", nav: "Elements", title: "Osculating elements (inertial frame)", note: [modes.length ? "bands: controller mode" : "", modes.eclipses.length ? "grey: shadow" : ""].filter(Boolean).join("; "),
       build: () => historyGrid(t, tAxis, [
         { y: el_.a_km, title: "a [km]" }, { y: el_.e, title: "e [–]" },
         { y: el_.i_deg, title: "i [deg]" }, { y: el_.raan_deg, title: "Ω [deg]" },
@@ -233,6 +235,7 @@ function lunarFigures(r) {
       build: () => denseThrustFigure(r, tAxis, modes),
     });
   }
+  figs.push(...powerFigures(r, tAxis, modes, historyGrid, fmt));
   if (r.mass_kg?.length) {
     figs.push({ id: "mass", nav: "Mass & propellant", title: "Mass and propellant", note: "the mass burns with the thrust: ṁ = −|F| / (Isp·g₀)", build: () => massFigure(r, tAxis, modes) });
   }

@@ -48,3 +48,10 @@ def test_design_report_light_section(tmp_path):
     assert nm["feasibility"]["thrust_availability"] < 1.0 - 0.9 * cyl
     # dawn-dusk, β ≈ 84° > asin(R/r) ≈ 71°: never in shadow, the thruster always has its power
     assert dd["eclipses"] == 0 and dd["feasibility"]["thrust_availability"] == 1.0
+    # with the battery the thruster also runs in the shadow: it can run more of the time, the battery closes its
+    # energy balance and the thruster never drew it below the reserve (the bus may use the reserve)
+    bt = light["power-noon-midnight-battery-nasa-457m"]
+    assert bt["feasibility"]["runnable_fraction"] > nm["feasibility"]["runnable_fraction"] + 0.5 * cyl
+    eb = bt["energy_balance"]
+    assert abs(eb["balance_error_Wh"]) < 1e-6 * eb["stored_Wh"] and 0.0 < eb["soc_min_reached"] <= 1.0
+    assert eb["unserved_Wh"] == 0.0

@@ -25,6 +25,8 @@ import threading
 
 import numpy as np
 
+from orbitdeck.api.scene_lighting import add_lighting
+
 MOON_RADIUS_KM = 1737.4
 KM_PER_UNIT = 1000.0  # lunar scenes are drawn in megametres
 MAX_TRAIL_POINTS = 3000
@@ -315,6 +317,7 @@ def _lunar_scene(server, result: dict) -> bytes:
             label = scene.add_label(f"/{name}_label", f"{name.capitalize()} direction", position=tuple(tip * 1.04))
             body_arrows[name] = (arrow, label, d, length)
 
+    shade = add_lighting(scene, result, n, KM_PER_UNIT, 2.5 * radius_max) if shown == "rotating" else None
     camera_distance = max(2.2 * radius_max, 4.5)
     r_view = frames[shown][0]
     if len(revs) == 1 and len(r_view) > 2:
@@ -362,6 +365,8 @@ def _lunar_scene(server, result: dict) -> bytes:
             tip = d[k] * length
             arrow.points = np.array([[[0.0, 0.0, 0.0], tip]], dtype=np.float32)
             label.position = tuple(tip * 1.04)
+        if shade is not None:
+            shade(k)
         serializer.insert_sleep(FRAME_SECONDS)
     return serializer.serialize()
 

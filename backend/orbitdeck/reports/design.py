@@ -52,15 +52,18 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
                      "layout": {"title": f"{p['thruster']} at {p['wet_mass_kg']:g} kg: thrust [N] vs t [d]",
                                 "xaxis": {"title": "t [d]"}, "yaxis": {"title": "thrust [N]"}}})
     light_rows = []
-    for name in ("power-noon-midnight-nasa-457m", "power-dawn-dusk-nasa-457m"):
+    for name in ("power-noon-midnight-nasa-457m", "power-noon-midnight-battery-nasa-457m", "power-dawn-dusk-nasa-457m"):
         res = _run(name, days)
         f, L = res["feasibility"], res["lighting"]
+        bal = (res.get("power") or {}).get("energy_balance") or {}
         light_rows.append([name, L["beta_target_deg"], L["beta_drift_max_deg"], L["shadow_time_fraction"],
-                           len(L["eclipses"]), f["thrust_availability"], f["thrust_available_mean_N"],
-                           res["propellant_kg"], f["node_error_max_deg"], f["verdict"]])
+                           len(L["eclipses"]), f["runnable_fraction"], f["thrust_availability"],
+                           f["thrust_available_mean_N"], f["thrust_floor_when_runnable_N"],
+                           bal.get("soc_min_reached", "—"), res["propellant_kg"], f["node_error_max_deg"], f["verdict"]])
         data.setdefault("lighting", {})[name] = {"lighting": {k: L[k] for k in ("beta_target_deg", "beta_drift_max_deg",
                                                                                  "shadow_time_fraction")},
                                                  "eclipses": len(L["eclipses"]), "feasibility": f,
+                                                 "energy_balance": bal or None,
                                                  "summary": res["summary"]}
     floor_per_kg = tf["thrust_floor_per_kg_N"]
     strongest = max(t.thrust_max_N for t in catalog().values())
@@ -106,11 +109,14 @@ def generate(out_dir: Path, quick: bool = False) -> Path:
         "",
         f"## Light: the thesis orbit as a noon-midnight and as a dawn-dusk orbit ({days:g}-day runs)",
         "",
-        "NASA-457M on 80 kW Sun-tracking arrays (its 8.5-74 kW range): no thrust in the Moon's shadow.",
+        "NASA-457M on 80 kW Sun-tracking arrays (its 8.5-74 kW range): no thrust in the Moon's shadow, unless the "
+        "battery runs it (the battery preset: 14 kWh, 10 kW to the thruster in shadow down to a 30 % reserve). "
+        "'runs' is the fraction of the time the thruster can run at all, 'floor while running' the physical floor "
+        "divided by it.",
         "",
         markdown_table(["preset", "β target [deg]", "β drift max [deg]", "time in shadow [-]", "eclipses",
-                        "thrust availability [-]", "mean available [N]", "propellant [kg]", "node err max [deg]",
-                        "verdict"], light_rows),
+                        "runs [-]", "thrust availability [-]", "mean available [N]", "floor while running [N]",
+                        "lowest state of charge [-]", "propellant [kg]", "node err max [deg]", "verdict"], light_rows),
         "",
         "Per-year propellant is the run's rate extrapolated (feasibility.propellant_per_year_kg); the year-long "
         "campaign itself is `benchmarks/campaign_bench.py` (preset campaign-365-day-nasa-457m).",

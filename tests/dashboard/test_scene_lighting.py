@@ -1,0 +1,47 @@
+"""The lighting view (orbitdeck.api.scene_lighting): the Moon's shadow volumes point away from the Sun."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from orbitdeck.api import scenes
+from orbitdeck.api.scene_lighting import x_to
+from orbitdeck.physics.constants import AU_KM, MOON_RADIUS_KM
+from orbitdeck.physics.shadow import SUN_RADIUS_KM
+from tests.dashboard.test_scenes import lunar_result
+from tests.dashboard.viser_file import created, decode, updates
+
+
+def _rotate(q, v):
+    w, x, y, z = q
+    u = np.array([x, y, z])
+    return v + 2.0 * np.cross(u, np.cross(u, v) + w * v)
+
+
+@pytest.mark.parametrize("d", [[1, 0, 0], [-1, 0, 0], [0, 0.6, 0.8], [0.3, -0.5, 0.81]])
+def test_quaternion_turns_x_onto_the_direction(d):
+    d = np.asarray(d, float) / np.linalg.norm(d)
+    assert np.allclose(_rotate(x_to(d), np.array([1.0, 0, 0])), d, atol=1e-12)
+
+
+def test_umbra_and_penumbra_follow_the_sun():
+    result = lunar_result(n=801, thrust=False)
+    payload = decode(scenes.scene_recording(result))
+    R = MOON_RADIUS_KM / scenes.KM_PER_UNIT
+    umbra = created(payload, "/lighting/umbra")["props"]
+    pen = created(payload, "/lighting/penumbra")["props"]
+    vu, vp = umbra["vertices"].reshape(-1, 3), pen["vertices"].reshape(-1, 3)
+    k = len(vu) // 2
+    length = vu[k:, 0].max()
+    assert np.allclose(np.hypot(vu[:k, 1], vu[:k, 2]), R, rtol=1e-6)            # both start at the Moon's limb
+    # the umbra converges, the penumbra diverges, at the angular radii seen from 1 AU
+    assert np.hypot(vu[k, 1], vu[k, 2]) == pytest.approx(R - length * math.tan(math.asin((SUN_RADIUS_KM - MOON_RADIUS_KM) / AU_KM)), rel=1e-5)
+    assert np.hypot(vp[k, 1], vp[k, 2]) == pytest.approx(R + length * math.tan(math.asin((SUN_RADIUS_KM + MOON_RADIUS_KM) / AU_KM)), rel=1e-5)
+    sun = np.asarray(result["sun_dir_rotating"])
+    turns = [m for _, m in updates(payload, "/lighting/umbra", "SetOrientationMessage")]
+    assert len(turns) >= scenes.ANIMATION_FRAMES
+    assert np.allclose(_rotate(turns[0]["wxyz"], np.array([1.0, 0, 0])), -sun[0], atol=1e-6)   # away from the Sun
+    assert np.allclose(_rotate(turns[-1]["wxyz"], np.array([1.0, 0, 0])), -sun[-1], atol=1e-5)
