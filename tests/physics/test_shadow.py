@@ -94,10 +94,12 @@ def test_beta_of_a_polar_run_against_the_sun_vector_and_the_orbit_normal():
     assert ecl and all(e["body"] == "moon" for e in ecl)
 
 
-def test_total_lunar_eclipse_of_2007_03_03_darkens_a_lunar_orbiter():
-    """Totality 22:44-23:58 UTC (mid 23:21): the Moon and an orbiter 100 km above it are in the Earth's umbra."""
+@pytest.mark.parametrize("epoch", ["2007-03-03T23:05:00Z", "2022-11-08T10:45:00Z"])
+def test_total_lunar_eclipse_darkens_a_lunar_orbiter(epoch):
+    """Totality 2007-03-03 22:44-23:58 UTC and 2022-11-08 10:16-11:41 UTC: the Moon and an orbiter 100 km above it
+    are in the Earth's umbra for the 30 minutes from ``epoch``."""
     spec = load_preset("thesis-table-3.1-20d-25x25")
-    spec.update(epoch="2007-03-03T23:05:00Z", duration_days=30 / 1440, output_step_s=60)
+    spec.update(epoch=epoch, duration_days=30 / 1440, output_step_s=60)
     spec["perturbations"]["ephemeris"] = "de421"
     res = run_job(spec)
     f = np.asarray(res["lighting"]["shadow_fraction"])
