@@ -49,3 +49,29 @@ def configure() -> str:
 
         config.reload_config()
     return os.environ["NUMBA_CACHE_DIR"]
+
+
+_DEFERRED: list = []
+
+
+def njit_deferred(signature, **options):
+    """``numba.njit(**options)`` for a kernel that is not passed as a first-class function: it is
+    compiled, or loaded from the cache, at its first call instead of at import, so that a process
+    loads only the kernels it uses (a propagation never loads the gravity gradient). ``signature``
+    is what ``compile_deferred`` (``orbitdeck warmup``) compiles into the cache ahead of time; calls
+    pass exactly these types (C-contiguous float64 arrays, int64), so they hit that cache entry."""
+    import numba
+
+    def wrap(fn):
+        dispatcher = numba.njit(**options)(fn)
+        _DEFERRED.append((dispatcher, signature))
+        return dispatcher
+
+    return wrap
+
+
+def compile_deferred() -> int:
+    """Compile (or load) every deferred kernel imported so far for its declared signature."""
+    for dispatcher, signature in _DEFERRED:
+        dispatcher.compile(signature)
+    return len(_DEFERRED)

@@ -1,7 +1,8 @@
 """Compile and cache every numba kernel once (``orbitdeck warmup``), and report how long it took.
 
-numba writes the compiled machine code next to the sources (``__pycache__``); later runs load
-it in well under a second, so no job pays compilation again.
+numba writes the compiled machine code to the cache folder (``numba_cache``); later runs load
+it in well under a second, so no job pays compilation again. Kernels declared with
+``njit_deferred`` are compiled here for their declared signatures; a job loads them at first use.
 """
 
 from __future__ import annotations
@@ -9,12 +10,15 @@ from __future__ import annotations
 import importlib
 import time
 
+from orbitdeck.numba_cache import compile_deferred
+
 # Modules whose import triggers (or loads) explicit-signature compilation, lightest first
 KERNEL_MODULES = [
     "orbitdeck.physics.gravity.kernels",
     "orbitdeck.propagation.integrator",
     "orbitdeck.physics.dynamics",
     "orbitdeck.propagation.events",
+    "orbitdeck.propagation.gauss_jackson",
 ]
 
 
@@ -25,19 +29,25 @@ def warmup() -> dict[str, float]:
         importlib.import_module(name)
         timings[name] = time.perf_counter() - t
     t = time.perf_counter()
+    compile_deferred()
+    timings["deferred kernels"] = time.perf_counter() - t
+    t = time.perf_counter()
     from orbitdeck.jobs.runner import run_job
 
-    run_job({
-        "kind": "propagate", "duration_days": 0.01, "output_step_s": 300,
-        "initial": {"elements": {"a_km": 1837.4, "e": 0.001, "i_deg": 90, "raan_deg": 0, "argp_deg": 0, "nu_deg": 0}},
-        "gravity": {"model": "LP165P", "degree": 4, "order": 4},
-    })
-    timings["first propagation (lazy kernels)"] = time.perf_counter() - t
+    for method in ("dop853", "gauss_jackson"):
+        run_job({
+            "kind": "propagate", "duration_days": 0.01, "output_step_s": 300, "integrator": {"method": method},
+            "initial": {"elements": {"a_km": 1837.4, "e": 0.001, "i_deg": 90, "raan_deg": 0, "argp_deg": 0,
+                                     "nu_deg": 0}},
+            "gravity": {"model": "LP165P", "degree": 4, "order": 4},
+        })
+    timings["first propagations, DOP853 and Gauss-Jackson (lazy kernels)"] = time.perf_counter() - t
     for optional in ("orbitdeck.control.costates", "orbitdeck.control.shooting"):
         t = time.perf_counter()
         try:
             importlib.import_module(optional)
         except ImportError:
             continue
+        compile_deferred()
         timings[optional] = time.perf_counter() - t
     return timings

@@ -21,6 +21,7 @@ import numba as nb
 import numpy as np
 from numba import types
 
+from orbitdeck.numba_cache import njit_deferred
 from orbitdeck.physics import frames
 from orbitdeck.physics.constants import (
     MOON_RADIUS_KM,
@@ -202,13 +203,13 @@ def _with_partials(t, r, v, m, out, Ar, Av):
     Av[2, 2] = 0.0
 
 
-@nb.njit(types.void(f8, vec, vec, MODEL_TYPE, vec), cache=True)
+@njit_deferred(types.void(f8, vec, vec, MODEL_TYPE, vec), cache=True)
 def natural_acceleration(t, r, v, m, out3):
     """Rotating-frame acceleration without control (eqs 3.30-3.32 with u = 0), km/s²."""
     _natural(t, r, v, m, out3)
 
 
-@nb.njit(types.void(f8, vec, vec, MODEL_TYPE, vec, mat, mat), cache=True)
+@njit_deferred(types.void(f8, vec, vec, MODEL_TYPE, vec, mat, mat), cache=True)
 def acceleration_partials(t, r, v, m, a3, A_r, A_v):
     """The acceleration and its exact partials ∂a/∂r (gravity gradient, tidal, centrifugal) and ∂a/∂v (Coriolis)."""
     _with_partials(t, r, v, m, a3, A_r, A_v)

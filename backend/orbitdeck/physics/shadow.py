@@ -156,30 +156,32 @@ def lighting(t, r_rot, v_rot, earth_at, sun_at, conical: bool = True) -> dict:
                               fm_[a:a + CHUNK], fe_[a:a + CHUNK])
     f = np.maximum(fm_, fe_)
 
-    def frac_at(x):
-        kk = min(max(int(np.searchsorted(t, x, side="right")) - 1, 0), n - 2)
-        p = _hermite(t[kk], t[kk + 1], r[kk][None], r[kk + 1][None], v[kk][None], v[kk + 1][None], np.array([x]))
-        return shadow_fractions(p, earth_at(np.array([x])), sun_at(np.array([x])), conical)[0]
+    def fractions_at(x):
+        kk = np.clip(np.searchsorted(t, x, side="right") - 1, 0, n - 2)
+        p = np.ascontiguousarray(_hermite(t[kk], t[kk + 1], r[kk], r[kk + 1], v[kk], v[kk + 1], x))
+        return shadow_fractions(p, earth_at(x), sun_at(x), conical)
 
     eclipses, entry, body = [], None, None
     dark = f >= 0.5
     if dark[0]:
         entry, body = float(tt[0]), "moon" if fm_[0] >= fe_[0] else "earth"
-    for j in np.nonzero(dark[1:] != dark[:-1])[0]:
-        a, b = tt[j], tt[j + 1]
-        for _ in range(40):                      # bisection to ≤ 1e-6 of the sub-interval
-            mid = 0.5 * (a + b)
-            if (frac_at(mid) >= 0.5) == dark[j]:
-                a = mid
-            else:
-                b = mid
-            if b - a < 1e-3:
-                break
-        tc = 0.5 * (a + b)
+    crossings = np.nonzero(dark[1:] != dark[:-1])[0]
+    a, b = tt[crossings].copy(), tt[crossings + 1].copy()
+    active = np.arange(len(crossings))
+    for _ in range(40):                          # bisection of every crossing at once, each to < 1e-3 s
+        if not len(active):
+            break
+        mid = 0.5 * (a[active] + b[active])
+        same = (fractions_at(mid) >= 0.5) == dark[crossings[active]]
+        a[active[same]] = mid[same]
+        b[active[~same]] = mid[~same]
+        active = active[b[active] - a[active] >= 1e-3]
+    for j, tc in zip(crossings, 0.5 * (a + b)):
+        tc = float(tc)
         if not dark[j]:
             entry, body = tc, "moon" if fm_[j + 1] >= fe_[j + 1] else "earth"
         else:
-            eclipses.append({"entry_s": float(entry), "exit_s": float(tc), "duration_s": float(tc - entry), "body": body})
+            eclipses.append({"entry_s": float(entry), "exit_s": tc, "duration_s": float(tc - entry), "body": body})
             entry = None
     if entry is not None:
         eclipses.append({"entry_s": float(entry), "exit_s": None, "duration_s": float(tt[-1] - entry), "body": body})

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 from fractions import Fraction
 from functools import lru_cache
+import math
 from math import factorial
 
 import numpy as np
@@ -33,27 +34,27 @@ NODES = ORDER + 1  # stencil size
 
 
 @lru_cache(maxsize=None)
-def _lagrange_basis(k: int) -> tuple[Fraction, ...]:
-    """Coefficients (ascending powers of x) of L_k(x) through the nodes 0..8."""
-    poly = [Fraction(1)]
+def _lagrange_basis(k: int) -> tuple[tuple[int, ...], int]:
+    """L_k(x) through the nodes 0..8 as integer coefficients (ascending powers of x) and a denominator."""
+    poly = [1]
+    denominator = 1
     for j in range(NODES):
         if j == k:
             continue
-        scale = Fraction(1, k - j)
-        nxt = [Fraction(0)] * (len(poly) + 1)
+        denominator *= k - j
+        nxt = [0] * (len(poly) + 1)
         for p, c in enumerate(poly):
-            nxt[p + 1] += c * scale
-            nxt[p] -= c * j * scale
+            nxt[p + 1] += c
+            nxt[p] -= c * j
         poly = nxt
-    return tuple(poly)
+    return tuple(poly), denominator
 
 
-def _derivative_at(poly: list[Fraction], order: int, x: Fraction) -> Fraction:
-    """d^order/dx^order of the polynomial at x."""
-    total = Fraction(0)
-    for p in range(order, len(poly)):
-        total += poly[p] * Fraction(factorial(p), factorial(p - order)) * x ** (p - order)
-    return total
+def _derivative_at(k: int, order: int, x: int) -> Fraction:
+    """d^order/dx^order of L_k at the integer (node) x."""
+    poly, denominator = _lagrange_basis(k)
+    total = sum(poly[p] * (factorial(p) // factorial(p - order)) * x ** (p - order) for p in range(order, len(poly)))
+    return Fraction(total, denominator)
 
 
 def _bernoulli(n_max: int) -> list[Fraction]:
@@ -61,7 +62,7 @@ def _bernoulli(n_max: int) -> list[Fraction]:
     b = [Fraction(0)] * (n_max + 1)
     b[0] = Fraction(1)
     for m in range(1, n_max + 1):
-        b[m] = -sum(Fraction(factorial(m + 1), factorial(k) * factorial(m + 1 - k)) * b[k] for k in range(m)) / (m + 1)
+        b[m] = -sum(Fraction(math.comb(m + 1, k)) * b[k] for k in range(m)) / (m + 1)
     return b
 
 
@@ -83,13 +84,12 @@ def position_series() -> list[tuple[int, Fraction]]:
     return [(2 * j, -inv[j + 1]) for j in range(ORDER // 2 + 1)]
 
 
-def _row(series, node: Fraction, plus_half_value: bool = False) -> np.ndarray:
+def _row(series, node: int, plus_half_value: bool = False) -> np.ndarray:
     out = []
     for k in range(NODES):
-        L = _lagrange_basis(k)
-        c = sum(coef * _derivative_at(L, d, node) for d, coef in series)
+        c = sum(coef * _derivative_at(k, d, node) for d, coef in series)
         if plus_half_value:
-            c += Fraction(1, 2) * _derivative_at(L, 0, node)
+            c += Fraction(1, 2) * _derivative_at(k, 0, node)
         out.append(float(c))
     return np.array(out)
 
@@ -99,9 +99,8 @@ def _dense_rows(origin: int) -> tuple[np.ndarray, np.ndarray]:
     I_rows = np.zeros((NODES, NODES + 2))
     J_rows = np.zeros((NODES, NODES + 2))
     for k in range(NODES):
-        L = _lagrange_basis(k)
         for p in range(NODES):
-            c = _derivative_at(L, p, Fraction(origin)) / factorial(p)  # Taylor coefficient about the origin
+            c = _derivative_at(k, p, origin) / factorial(p)  # Taylor coefficient about the origin
             I_rows[k, p + 1] = float(c / (p + 1))
             J_rows[k, p + 2] = float(c / ((p + 1) * (p + 2)))
     return I_rows, J_rows
@@ -113,13 +112,13 @@ def gauss_jackson_tables() -> dict[str, np.ndarray]:
     vel, pos = velocity_series(), position_series()
     I_rows, J_rows = _dense_rows(NODES - 2)
     return {
-        "alpha_start": _row(pos, Fraction(4)),
-        "beta_start": _row(vel, Fraction(4)),
-        "alpha_corrector": _row(pos, Fraction(8)),
-        "beta_corrector": _row(vel, Fraction(8)),
-        "alpha_predictor": _row(pos, Fraction(9)),
+        "alpha_start": _row(pos, 4),
+        "beta_start": _row(vel, 4),
+        "alpha_corrector": _row(pos, 8),
+        "beta_corrector": _row(vel, 8),
+        "alpha_predictor": _row(pos, 9),
         # v_{n+1} = h (¹s_n + a_n/2 + [a_{n+1}/2 + B_{n+1}]) with the bracket extrapolated
-        "beta_predictor": _row(vel, Fraction(9), plus_half_value=True),
+        "beta_predictor": _row(vel, 9, plus_half_value=True),
         "dense_velocity": np.ascontiguousarray(I_rows),
         "dense_position": np.ascontiguousarray(J_rows),
     }

@@ -15,10 +15,13 @@ Integration runs forward in time (t_end > t0).
 
 from __future__ import annotations
 
+import importlib.util
+import sys
+from pathlib import Path
+
 import numba as nb
 import numpy as np
 from numba import types
-from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from orbitdeck.propagation.dense_output import DENSE_DOP853, event_crossed, locate_crossing
 from orbitdeck.propagation.dense_output import dop853_dense as _dense_eval
@@ -36,6 +39,21 @@ EVENT_SIG = types.void(f8, vec, MODEL_TYPE, vec)
 RhsType = types.FunctionType(RHS_SIG)
 EventType = types.FunctionType(EVENT_SIG)
 
+
+def _scipy_dop853_coefficients():
+    """SciPy's DOP853 tableau module, executed from its file: importing it by name would first import
+    all of scipy.integrate (0.3-0.5 s of a process start, measured with -X importtime) for six arrays."""
+    name = "scipy.integrate._ivp.dop853_coefficients"
+    if name in sys.modules:
+        return sys.modules[name]
+    path = Path(importlib.util.find_spec("scipy").origin).parent / "integrate" / "_ivp" / "dop853_coefficients.py"
+    spec = importlib.util.spec_from_file_location("orbitdeck_scipy_dop853_coefficients", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+_dc = _scipy_dop853_coefficients()
 A = np.ascontiguousarray(_dc.A, dtype=np.float64)  # (16, 16)
 B = np.ascontiguousarray(_dc.B, dtype=np.float64)  # (12,)
 C = np.ascontiguousarray(_dc.C, dtype=np.float64)  # (16,)
@@ -271,11 +289,6 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
             t, y, h)
 
 
-DOP853_RESULT_TYPE = types.Tuple((mat, i8, vec, ivec, mat, i8, i8, i8, i8, f8, vec))
-
-
-@nb.njit(DOP853_RESULT_TYPE(RhsType, EventType, MODEL_TYPE, f8, vec, f8, vec, f8, vec, f8, i8, ivec, ivec, i8),
-         cache=True)
 def dop853(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, ev_terminal, ev_direction, max_steps):
     """Integrate y' = rhs(t, y) from t0 to t_end (forward).
 
@@ -284,7 +297,7 @@ def dop853(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, ev_
     events (time, index k of the event function's component, state), and a status:
     0 reached t_end, 1 terminal event, 2 max steps, 3 step too small, 4 event buffer full.
     ``h_max`` <= 0 means no step limit; ``ev_direction[k]`` is +1 (rising), −1 (falling) or 0.
+    (A Python wrapper of :func:`dop853_h`: a compiled one would load a second copy of its code.)
     """
-    r = dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, ev_terminal, ev_direction,
-                 max_steps, 0.0)
-    return r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8], r[9], r[10]
+    return dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, ev_terminal, ev_direction,
+                    max_steps, 0.0)[:11]

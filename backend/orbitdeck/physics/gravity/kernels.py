@@ -13,6 +13,7 @@ import numba as nb
 import numpy as np
 from numba import types
 
+from orbitdeck.numba_cache import njit_deferred
 from orbitdeck.physics.gravity import coefficients as co
 from orbitdeck.physics.gravity.field import GravityField
 
@@ -91,8 +92,8 @@ def _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2):
     return a * v1 - b * v2, a * w1 - b * w2
 
 
-@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, types.int64[::1], types.float64[::1]),
-         cache=True, nogil=True, fastmath={"contract"})
+@njit_deferred(types.void(v3, grav_t, types.int64, types.int64, f8, f8, types.int64[::1], types.float64[::1]),
+               cache=True, nogil=True, fastmath={"contract"})
 def _harmonic_sums(r, grav, ne, me, mu, R, sets, out):
     """out[j] = (μ/R) Σ_{n<=ne, m<=me} (C'_j V̄nm + S'_j W̄nm); set j's C' is at global column
     sets[j] = 8·block + column (S' in the next column)."""
@@ -130,7 +131,8 @@ def _column_step(grav, k, n, m, zr, rr, v1, w1, v2, w2):
     return _next_degree(grav, k, n, m, zr, rr, v1, w1, v2, w2)
 
 
-@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True, fastmath={"contract"})
+@njit_deferred(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True,
+               fastmath={"contract"})
 def _acceleration_sums(r, grav, ne, me, mu, R, out3):
     """The three acceleration expansions (the propagator's hot path). Two orders m, m+1 are
     walked together so that their independent degree recursions overlap in the pipeline."""
@@ -178,21 +180,22 @@ def _acceleration_sums(r, grav, ne, me, mu, R, out3):
     out3[2] = az * s
 
 
-@nb.njit(f8(v3, grav_t, types.int64, types.int64, f8, f8), cache=True, nogil=True, fastmath={"contract"})
+@njit_deferred(f8(v3, grav_t, types.int64, types.int64, f8, f8), cache=True, nogil=True, fastmath={"contract"})
 def gravity_potential(r, grav, nmax, mmax, mu, R):
     out = np.empty(1)
     _harmonic_sums(r, grav, nmax, mmax, mu, R, np.array([16 + COL_U]), out)
     return out[0]
 
 
-@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True, fastmath={"contract"})
+@njit_deferred(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3), cache=True, nogil=True,
+               fastmath={"contract"})
 def gravity_acceleration(r, grav, nmax, mmax, mu, R, out3):
     """∇U (thesis eq 3.70) for a field truncated to nmax x mmax, km/s²."""
     _acceleration_sums(r, grav, nmax + 1, min(mmax + 1, nmax + 1), mu, R, out3)
 
 
-@nb.njit(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3, types.float64[:, ::1]),
-         cache=True, nogil=True, fastmath={"contract"})
+@njit_deferred(types.void(v3, grav_t, types.int64, types.int64, f8, f8, v3, types.float64[:, ::1]),
+               cache=True, nogil=True, fastmath={"contract"})
 def gravity_acceleration_gradient(r, grav, nmax, mmax, mu, R, a3, G33):
     """∇U and the gravity gradient ∂²U/∂r² (symmetric 3x3), for the controllers' costates."""
     _acceleration_sums(r, grav, nmax + 1, min(mmax + 1, nmax + 1), mu, R, a3)
