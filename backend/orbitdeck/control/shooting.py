@@ -79,9 +79,9 @@ def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: 
     y0[6:12] = lam0
     t_out = np.ascontiguousarray(t_out, dtype=np.float64)
     # dop853_h takes the rhs as a typed function pointer (RHS_SIG): no specialization on our rhs is
-    # compiled into (and cached with) the integrator
-    r = itg.dop853_h(rhs, itg.no_events, m, float(t0), y0, float(t1), t_out, rt, atol, 0.0, 0, _NO_EVENTS[0],
-                     _NO_EVENTS[1], max_steps, 0.0)
+    # compiled into (and cached with) the integrator; function_pointer resolves its address once
+    r = itg.dop853_h(itg.function_pointer(rhs), itg.function_pointer(itg.no_events), m, float(t0), y0, float(t1),
+                     t_out, rt, atol, 0.0, 0, _NO_EVENTS[0], _NO_EVENTS[1], max_steps, 0.0)
     y_out, n_out, _et, _ek, _ey, _ne, status, nsteps, nfev, _tf, y_final, _h = r
     return Integration(t_out[:n_out], np.ascontiguousarray(y_out[:n_out, : K.N_BASE]), y_final.copy(), int(nsteps),
                        int(nfev), int(status))

@@ -258,7 +258,8 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
     from orbitdeck.propagation.events import EventConfig, lunar_events
     from orbitdeck.propagation.propagate import STATUS_TEXT, Trajectory, atol_vector, propagate
 
-    rhs = state_rhs if rhs is None else rhs
+    rhs = itg.function_pointer(state_rhs if rhs is None else rhs)
+    event_fn = itg.function_pointer(lunar_events)
     events = EventConfig() if events is None else events
     n_grid, h = grid_step(t_end - t0, step_s)
     if n_grid < MIN_STEPS:
@@ -287,7 +288,7 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
     grid = t0 + h * np.arange(NODES)
     user = t_out[t_out <= t_start_end]
     merged = np.union1d(grid, user)
-    r = itg.dop853_h(rhs, lunar_events, m, t0, y, t_start_end, merged, START_RTOL, atol_vector(n, START_ATOL_KM),
+    r = itg.dop853_h(rhs, event_fn, m, t0, y, t_start_end, merged, START_RTOL, atol_vector(n, START_ATOL_KM),
                      0.0, n_ev, term, direc, 10**7, 0.0)
     y_rows, n_rows, ev_t, ev_k, ev_y, _, code, _, nfev, t_fin, y_fin, _ = r
     keep = np.isin(merged[:n_rows], user)
@@ -314,7 +315,7 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
             while k < k_end:
                 sel_end = int(np.searchsorted(t_out, t0 + k_end * h, side="right")) if k_end < n_grid else len(t_out)
                 chunk_out = t_out[out_start:sel_end]
-                r = gauss_jackson_steps(rhs, lunar_events, m, t0, h, k, int(k_end), n_grid, t_end, y, acc, sums,
+                r = gauss_jackson_steps(rhs, event_fn, m, t0, h, k, int(k_end), n_grid, t_end, y, acc, sums,
                                         chunk_out, n_ev, term, direc, coef)
                 y_rows, n_rows, ev_t, ev_k, ev_y, _, code, k_reached, nf, t_fin, y_fin = r
                 collect(y_rows[:n_rows], chunk_out[:n_rows], ev_t, ev_k, ev_y)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import importlib.util
 import sys
+from functools import lru_cache
 from pathlib import Path
 
 import numba as nb
@@ -38,6 +39,21 @@ RHS_SIG = types.void(f8, vec, MODEL_TYPE, vec)
 EVENT_SIG = types.void(f8, vec, MODEL_TYPE, vec)
 RhsType = types.FunctionType(RHS_SIG)
 EventType = types.FunctionType(EVENT_SIG)
+
+
+@lru_cache(maxsize=None)
+def function_pointer(fn):
+    """A compiled rhs or event function (one explicit signature) as numba's CompileResultWAP, built once.
+
+    Passed as a first-class function, a dispatcher is resolved by numba on every call of the
+    integrator (compile-result and two LLVM symbol look-ups, 0.2-0.4 ms: 1.2 s of a 10-day control
+    run of 1449 arc integrations, measured with cProfile); the wrapper holds the address instead.
+    """
+    from numba.core.types.function_type import CompileResultWAP, WrapperAddressProtocol
+
+    if isinstance(fn, WrapperAddressProtocol):
+        return fn
+    return CompileResultWAP(fn.overloads[fn.signatures[0]])
 
 
 def _scipy_dop853_coefficients():

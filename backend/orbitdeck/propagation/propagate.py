@@ -58,7 +58,8 @@ def propagate(
     atol: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate ``rhs`` (default: the lunar state rhs) from t0 to t_end with outputs at ``t_out``."""
-    rhs = state_rhs if rhs is None else rhs
+    rhs = itg.function_pointer(state_rhs if rhs is None else rhs)
+    event_fn = itg.function_pointer(lunar_events)
     events = EventConfig() if events is None else events
     pf, pi, grav, eph, rot, _ = force_model.model
     m = (pf, pi, grav, eph, rot, events.extra())
@@ -81,7 +82,7 @@ def propagate(
         sel_end = np.searchsorted(t_out, t1, side="right")
         chunk_out = t_out[out_start:sel_end]
         while True:
-            r = itg.dop853_h(rhs, lunar_events, m, t, y, t1, chunk_out, rtol, atol, h_max, n_ev, term, direc,
+            r = itg.dop853_h(rhs, event_fn, m, t, y, t1, chunk_out, rtol, atol, h_max, n_ev, term, direc,
                              max_steps, h)
             y_out, n_out, ev_t, ev_k, ev_y, n_found, code, ns, nf, t_fin, y_fin, h = r
             ys.append(y_out[:n_out])
