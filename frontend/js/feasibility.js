@@ -77,6 +77,7 @@ export function feasibilityPanel(r) {
   const groups = el("div", { class: "feas-grid" }, [
     group("Physical floor (any control)", [
       row("thrust floor", "thrust_floor_N", f.thrust_floor_N, newtons, `least constant thrust that holds the Sun-synchronous node rate at ${fmt(p.wet_mass_kg ?? r.summary?.mass_end_kg, 6)} kg`),
+      r.power ? row("floor while it can run", "thrust_floor_when_runnable_N", f.thrust_floor_when_runnable_N, newtons, `the floor over the ${pct(f.runnable_fraction)} of the time the light (or the battery) lets the thruster run`) : null,
       row("Δv floor, this run", "dv_floor_ms", f.dv_floor_ms, num("m/s")),
       row("Δv floor per year", "dv_floor_per_year_ms", f.dv_floor_per_year_ms, num("m/s per year")),
       row("node rate needed", "node_rate_needed_deg_per_day", f.node_rate_needed_deg_per_day, num("deg/day"), "|Ω̇_ss − Ω̇_natural|"),
@@ -112,6 +113,7 @@ export function feasibilityPanel(r) {
       row("propellant / tank over the run", "propellant_to_tank_ratio", f.propellant_to_tank_ratio, ratio),
     ]) : null,
     group("Duty cycle and accuracy", [
+      r.power ? row("thruster can run", "runnable_fraction", f.runnable_fraction, pct, `mean available thrust ${thrustText(f.thrust_available_mean_N)} (the arrays' power)`) : null,
       row("duty cycle", "duty_cycle", f.duty_cycle, pct, typeof req.duty_cycle_max === "number" ? `allowed ≤ ${pct(req.duty_cycle_max)}` : "fraction of the time the thruster fires"),
       row("below minimum thrust", "below_min_thrust_fraction", f.below_min_thrust_fraction, pct, f.thrust_min_N ? `time asking 0 < F < ${thrustText(f.thrust_min_N)}` : "no throttle floor given"),
       row("max node error", "node_error_max_deg", f.node_error_max_deg, num("deg"), reqNote("node_error_max_deg", "deg")),

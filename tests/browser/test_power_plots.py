@@ -50,6 +50,9 @@ def test_shadow_bands_and_the_power_figure(editor, server):
     assert min(arrays["y"]) == 0.0 and max(arrays["y"]) > 70.0          # dark in the Moon's shadow, ≈80 kW lit
     note = pg.locator("#plot-power").locator("xpath=..").inner_text()
     assert "eclipse fraction" in note and "stored" in note
+    f = r["feasibility"]
+    for key in ("runnable_fraction", "thrust_floor_when_runnable_N"):
+        assert float(pg.locator(f'#feasibility dd[data-key="{key}"]').get_attribute("data-value")) == f[key]
     pg.locator("#plot-power").screenshot(path="/tmp/orbitdeck_power.png")
     pg.locator("#plot-elements").screenshot(path="/tmp/orbitdeck_shadow_bands.png")
     assert not editor.errors
