@@ -43,36 +43,32 @@ def track(t: np.ndarray, net_kw: np.ndarray, from_battery: np.ndarray, e0_Wh: fl
     cmax = battery.get("charge_power_max_W")
     cmax_kw = np.inf if cmax is None else cmax / 1000.0
     reserve = battery["soc_min"] * cap
+    into = np.where(net_kw > 0.0, eta_c * np.minimum(net_kw, cmax_kw), net_kw / eta_d) * WH_PER_KWS  # Wh/s
     e = np.empty(len(t))
     e[0] = e0_Wh
     out = BatteryTrack(t, e)
     for k in range(len(t) - 1):
         dt = t[k + 1] - t[k]
-        n0, n1 = net_kw[k], net_kw[k + 1]
-        ek = e[k]
-        # rate into storage [Wh/s] at both ends, averaged over the interval
-        def into(n):
-            return eta_c * min(n, cmax_kw) if n > 0.0 else n / eta_d
-        r = 0.5 * (into(n0) + into(n1)) * WH_PER_KWS
-        en = ek + r * dt
-        if r > 0.0:
-            room = cap - ek
-            acc = min(r * dt, max(room, 0.0))
+        r = 0.5 * (into[k] + into[k + 1])          # into storage, averaged over the interval [Wh/s]
+        ek, want = e[k], r * dt
+        if want > 0.0:
+            acc = min(want, max(cap - ek, 0.0))
             out.stored_Wh += acc
             out.charge_drawn_Wh += acc / eta_c
-            out.shunted_Wh += (r * dt - acc) / eta_c
-            en = ek + acc
-        elif r < 0.0:
-            take = min(-r * dt, max(ek, 0.0))
+            out.shunted_Wh += (want - acc) / eta_c
+            e[k + 1] = ek + acc
+        elif want < 0.0:
+            take = min(-want, max(ek, 0.0))
             out.taken_Wh += take
             out.delivered_Wh += take * eta_d
-            out.unserved_Wh += (-r * dt - take) * eta_d
-            en = ek - take
-            if out.empty_at_s is None and take < -r * dt:
-                out.empty_at_s = float(t[k] + (take / (-r)) if r else t[k])
-            if (out.reserve_reached_s is None and (from_battery[k] or from_battery[k + 1]) and ek > reserve >= en):
-                out.reserve_reached_s = float(t[k] + (ek - reserve) / (-r))
-        e[k + 1] = en
+            out.unserved_Wh += (-want - take) * eta_d
+            e[k + 1] = ek - take
+            if out.empty_at_s is None and take < -want:
+                out.empty_at_s = float(t[k] + take / -r)
+            if out.reserve_reached_s is None and (from_battery[k] or from_battery[k + 1]) and ek > reserve >= e[k + 1]:
+                out.reserve_reached_s = float(t[k] + (ek - reserve) / -r)
+        else:
+            e[k + 1] = ek
     return out
 
 

@@ -9,6 +9,11 @@ Dense evaluation: every arc is sampled at ≤ ``DENSE_STEP_S`` inside the solver
 (its dense output), whatever the output step; peak and mean thrust, the cap check, propellant
 exhaustion and the per-arc series come from those samples, the peak refined by a parabola through
 the three samples around the largest one.
+
+Light and power (``control.power``, ``control.battery``): the cap follows the arrays' power; the battery's state
+of charge is integrated on each arc's dense samples and carried to the next arc; where the thrusters would draw
+it below its reserve the arc is solved again with their battery use cut there (≤ ``BATTERY_REFITS`` times).
+With a power model the scheduler is told the light on every B window (``control.light_windows``).
 """
 
 from __future__ import annotations
