@@ -8,7 +8,8 @@ import json
 import httpx
 import pytest
 
-from tests.browser.helpers import trace_data
+from tests.browser.helpers import canvas_is_drawn, trace_data
+from tests.dashboard.viser_file import created, decode
 
 
 def _open_job(editor, server, spec):
@@ -55,4 +56,15 @@ def test_shadow_bands_and_the_power_figure(editor, server):
         assert float(pg.locator(f'#feasibility dd[data-key="{key}"]').get_attribute("data-value")) == f[key]
     pg.locator("#plot-power").screenshot(path="/tmp/orbitdeck_power.png")
     pg.locator("#plot-elements").screenshot(path="/tmp/orbitdeck_shadow_bands.png")
+    # the 3-D view carries the Moon's shadow: its recording names the umbra and penumbra, the canvas draws
+    pg.click("#tab-3d")
+    frame_el = pg.wait_for_selector("iframe.viser-frame")
+    raw = httpx.get(server + frame_el.get_attribute("data-scene-url"), timeout=60).content
+    payload = decode(raw)
+    assert created(payload, "/lighting/umbra") and created(payload, "/lighting/penumbra")
+    frame_el.content_frame().wait_for_selector("canvas", timeout=60_000)
+    pg.wait_for_timeout(3000)
+    n_colors, covered = canvas_is_drawn(frame_el.screenshot(path="/tmp/orbitdeck_lighting_3d.png"))
+    assert n_colors > 50 and covered > 0.02, (n_colors, covered)
+    pg.click("#tab-results")
     assert not editor.errors
