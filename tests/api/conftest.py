@@ -1,5 +1,9 @@
 """Real HTTP: each fixture starts ``python -m orbitdeck serve`` (uvicorn) on a free loopback port
-in a subprocess with its own database and results folder, and stops it afterwards."""
+in a subprocess with its own database and results folder, and stops it afterwards.
+
+The shared ``server`` (and so every test using ``client``) runs once on SQLite and once on
+PostgreSQL: a throwaway server started for the session (:mod:`tests.pg_server`), a fresh database
+per service. Tests that start their own service take ``database_url``, parametrized the same way."""
 
 from __future__ import annotations
 
@@ -13,6 +17,8 @@ from pathlib import Path
 
 import httpx
 import pytest
+
+from tests.pg_server import ALLOW_MISSING_ENV, PostgresServer, find_bindir, missing_message
 
 REPO = Path(__file__).resolve().parents[2]
 FINISHED = ("succeeded", "failed", "cancelled")
@@ -28,13 +34,15 @@ def free_port() -> int:
 class Server:
     """One service process; ``kill9`` and ``start`` again reuse the same database and results."""
 
-    def __init__(self, root: Path, **env):
+    def __init__(self, root: Path, database_url: str | None = None, **env):
         self.root = root
         self.root.mkdir(parents=True, exist_ok=True)
         self.env = {
             **os.environ,
             "PYTHONPATH": os.pathsep.join([str(REPO), str(REPO / "backend"), os.environ.get("PYTHONPATH", "")]),
-            "DATABASE_URL": f"sqlite:///{root / 'orbitdeck.sqlite3'}",
+            "DATABASE_URL": database_url or f"sqlite:///{root / 'orbitdeck.sqlite3'}",
+            "ORBITDECK_REPLICA_ID": f"test-{root.name}",  # a restart is the same replica: it re-queues its own jobs
+            "ORBITDECK_LEASE_S": "5",
             "ORBITDECK_RESULTS_DIR": str(root / "results"),
             "ORBITDECK_PLUGINS": PLUGIN,
             "ORBITDECK_WORKERS": "2",
@@ -125,9 +133,37 @@ def submit(client: httpx.Client, spec: dict, **params) -> str:
 
 
 @pytest.fixture(scope="session")
-def server(tmp_path_factory):
-    """The shared service: 2 local workers, default limits."""
-    srv = Server(tmp_path_factory.mktemp("service")).start()
+def postgres():
+    """The session's throwaway PostgreSQL server (fails when absent, unless ORBITDECK_ALLOW_NO_POSTGRES=1)."""
+    bindir = find_bindir()
+    if bindir is None:
+        if os.environ.get(ALLOW_MISSING_ENV) == "1":
+            pytest.skip(missing_message())
+        pytest.fail(missing_message(), pytrace=False)
+    pg = PostgresServer(bindir).start()
+    yield pg
+    pg.stop()
+
+
+DATABASES = ["sqlite", "postgresql"]
+
+
+def database_for(request, kind: str) -> str | None:
+    """None (the service's own SQLite file) or a fresh database on the session's PostgreSQL."""
+    if kind == "sqlite":
+        return None
+    return request.getfixturevalue("postgres").create_database()
+
+
+@pytest.fixture(params=DATABASES)
+def database_url(request):
+    return database_for(request, request.param)
+
+
+@pytest.fixture(scope="session", params=DATABASES)
+def server(request, tmp_path_factory):
+    """The shared service: 2 local workers, default limits; on SQLite, then on PostgreSQL."""
+    srv = Server(tmp_path_factory.mktemp(f"service-{request.param}"), database_for(request, request.param)).start()
     yield srv
     srv.stop()
 

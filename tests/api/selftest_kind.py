@@ -26,6 +26,15 @@ class SelftestSpec(StrictModel):
     step_s: float = Field(0.01, ge=0.0, le=10.0, description="sleep per sample [s]")
     value: float = Field(1.0, ge=-1e6, le=1e6, description="amplitude [-]")
     fail: bool = Field(False, description="raise an error at the end")
+    record: str | None = Field(
+        None, max_length=400, description="append 'start|end <name> <pid>' lines to this file (counts executions)"
+    )
+
+
+def _record(spec: "SelftestSpec", event: str) -> None:
+    if spec.record:
+        with open(spec.record, "a") as f:  # one short O_APPEND write: lines of concurrent workers never mix
+            f.write(f"{event} {spec.name} {os.getpid()}\n")
 
 
 def expected_x(value: float, steps: int) -> list[float]:
@@ -34,6 +43,7 @@ def expected_x(value: float, steps: int) -> list[float]:
 
 def run(spec: SelftestSpec, progress) -> dict:
     pid = os.getpid()
+    _record(spec, "start")
     for k in range(spec.steps):
         if spec.step_s:
             time.sleep(spec.step_s)
@@ -41,6 +51,7 @@ def run(spec: SelftestSpec, progress) -> dict:
     if spec.fail:
         raise RuntimeError("selftest asked to fail")
     x = expected_x(spec.value, spec.steps)
+    _record(spec, "end")
     return {
         "status": "succeeded",
         "t_s": [60.0 * k for k in range(spec.steps)],

@@ -21,6 +21,7 @@ from orbitdeck.api.routes import docs, exports, health, jobs, presets, share, sw
 from orbitdeck.api.security import GuardMiddleware, SecurityHeadersMiddleware
 from orbitdeck.api.settings import Settings, get_settings
 from orbitdeck.execution.dask_executor import DaskExecutor
+from orbitdeck.execution.leases import replica_id
 from orbitdeck.execution.local_pool import LocalProcessPool
 from orbitdeck.execution.worker_common import import_plugins
 from orbitdeck.jobs.results import ResultFiles
@@ -33,15 +34,17 @@ log = logging.getLogger("orbitdeck.api")
 
 
 def build_service(settings: Settings) -> JobService:
-    store = JobStore(settings.database_url)
+    store = JobStore(settings.database_url, lease_s=settings.lease_s)  # migrates the schema to the latest
     results = ResultFiles(settings.results_dir)
     plugins = settings.plugin_modules()
+    owner = replica_id(settings.replica_id)
     if settings.dask_scheduler:
         executor = DaskExecutor(store, results, settings.dask_scheduler, settings.job_time_limit_s, plugins,
-                                stall_s=settings.job_stall_s)
+                                stall_s=settings.job_stall_s, owner=owner, poll_s=settings.claim_poll_s,
+                                in_flight=settings.dask_in_flight)
     else:
         executor = LocalProcessPool(store, results, settings.workers, settings.job_time_limit_s, plugins,
-                                    stall_s=settings.job_stall_s)
+                                    stall_s=settings.job_stall_s, owner=owner, poll_s=settings.claim_poll_s)
     return JobService(
         store,
         results,
@@ -129,6 +132,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             yield
         finally:
             service.stop()
+            service.store.close()
             from orbitdeck.api import offload
 
             offload.shutdown()

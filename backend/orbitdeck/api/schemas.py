@@ -88,6 +88,7 @@ class Health(BaseModel):
     version: str
     executor: dict[str, Any]
     active_jobs: int
+    database: str | None = None  # "sqlite" or "postgresql"
 
 
 ERRORS_404 = {404: {"model": MessageBody, "description": "no such job (or link)"}}

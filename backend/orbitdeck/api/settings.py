@@ -19,7 +19,24 @@ class Settings(BaseSettings):
     database_url: str = Field(
         "sqlite:///var/orbitdeck.sqlite3",
         validation_alias=AliasChoices("DATABASE_URL", "ORBITDECK_DATABASE_URL"),
-        description="SQLAlchemy URL; SQLite by default, PostgreSQL works too",
+        description="SQLAlchemy URL: sqlite:///path (default) or postgresql://user:password@host:port/db "
+        "(psycopg 3); several API replicas need PostgreSQL and one shared results_dir",
+    )
+    replica_id: str | None = Field(
+        None,
+        max_length=120,
+        description="this API replica's stable name (e.g. api-1); its jobs left running by a previous run of "
+        "the same replica are re-queued at start. Unset: a unique id per process. Never give two live "
+        "replicas the same id",
+    )
+    lease_s: float = Field(
+        30.0, ge=1.0, le=3600.0,
+        description="a replica's claim on a running job, renewed by its heartbeat; a job whose lease expired "
+        "(its replica died) is re-queued for any replica [s]",
+    )
+    claim_poll_s: float = Field(0.25, gt=0.0, le=60.0, description="how often idle workers look for queued jobs [s]")
+    dask_in_flight: int = Field(
+        0, ge=0, le=100_000, description="most jobs this replica keeps on the Dask cluster at once (0: its worker threads)"
     )
     results_dir: Path = Field(Path("var/results"), description="where result files are written")
     dask_scheduler: str | None = Field(

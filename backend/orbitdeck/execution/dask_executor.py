@@ -2,7 +2,13 @@
 
 Progress travels as worker events (``log_event``) to the client, cancellation as a
 ``distributed.Event`` the job's progress callback checks; results come back to the API process,
-which writes the files. On start it is handed the ids the store re-queued.
+which writes the files (on the results volume every replica reads).
+
+The queue is the database: a dispatcher thread claims queued jobs (:meth:`JobStore.claim_next`,
+leased to this replica) while fewer than ``in_flight`` of its tasks are on the cluster (default:
+the cluster's worker threads), so several replicas share one Dask cluster without any of them
+holding the whole queue. A :class:`~orbitdeck.execution.leases.LeaseKeeper` renews the leases and
+passes on cancels requested through any replica.
 """
 
 from __future__ import annotations
@@ -13,8 +19,9 @@ import threading
 import time
 import uuid
 from concurrent.futures import ThreadPoolExecutor
-from typing import Any
+from typing import Any, Iterable
 
+from orbitdeck.execution.leases import LeasedStore, LeaseKeeper, replica_id
 from orbitdeck.execution.store import JobStore
 from orbitdeck.execution.worker_common import (
     DASK_CANCEL_CHECK_S,
@@ -83,10 +90,17 @@ class DaskExecutor:
         time_limit_s: float = 3600.0,
         plugins: Iterable[str] = (),
         stall_s: float = 0.0,
+        owner: str | None = None,
+        poll_s: float = 0.25,
+        in_flight: int = 0,
     ):
-        self.store = store
+        self.owner = owner or replica_id()
+        self.store = LeasedStore(store, self.owner)
         self.results = results
         self.address = address
+        self.poll_s = poll_s
+        self.in_flight = in_flight  # most tasks of this replica on the cluster at once (0: its worker threads)
+        self.wake = threading.Event()
         self.time_limit_s = time_limit_s
         self.stall_s = stall_s
         self.advanced: dict[str, tuple[float, float, str]] = {}  # job -> (time, fraction, message)
@@ -100,24 +114,67 @@ class DaskExecutor:
         self.stopping = threading.Event()
         self.finishers = ThreadPoolExecutor(max_workers=4, thread_name_prefix="orbitdeck-dask-finish")
         self.watchdog = threading.Thread(target=self._watch, name="orbitdeck-dask-watchdog", daemon=True)
+        self.dispatcher = threading.Thread(target=self._dispatch, name="orbitdeck-dask-dispatch", daemon=True)
+        self.keeper = LeaseKeeper(
+            store,
+            self.owner,
+            running=self._running_ids,
+            on_cancel=self.cancel,
+            on_lost=self._lost,
+            on_requeued=self.wake.set,
+        )
 
     def start(self, queued_ids: Iterable[str] = ()) -> None:
+        """Connect, then claim queued jobs (``queued_ids`` are in the store already) as the cluster has room."""
         from distributed import Client
 
         self.client = Client(self.address, timeout=30, set_as_default=False)
         self.client.subscribe_topic(_PROGRESS_TOPIC, self._on_event)
         self.watchdog.start()
-        for job_id in queued_ids:
-            self.submit(job_id)
+        self.dispatcher.start()
+        self.keeper.start()
 
     def submit(self, job_id: str) -> None:
-        row = self.store.row(job_id)
-        if row is None or row.status != "queued":
-            return
+        self.wake.set()  # the job is in the store: the dispatcher claims it when the cluster has room
+
+    def _capacity(self) -> int:
+        if self.in_flight:
+            return self.in_flight
+        try:
+            workers = self.client.scheduler_info(n_workers=-1).get("workers", {})
+            return max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
+        except Exception:
+            return 1
+
+    def _dispatch(self) -> None:
+        capacity, checked = 1, 0.0
+        while not self.stopping.is_set():
+            now = time.monotonic()
+            if now - checked > 5.0:
+                capacity, checked = self._capacity(), now
+            claimed = None
+            if len(self.futures) < capacity:
+                try:
+                    claimed = self.store.claim_next(self.owner)
+                except Exception:
+                    log.exception("claiming a job")
+            if claimed is None:
+                self.wake.wait(self.poll_s)
+                self.wake.clear()
+                continue
+            job_id, spec = claimed
+            try:
+                self._submit_task(job_id, spec)
+            except Exception as exc:  # scheduler unreachable: the job fails with the reason, not silently
+                log.exception("submitting job %s to Dask", job_id)
+                self.store.finish_failed(job_id, f"could not submit the job to the Dask scheduler: {exc}",
+                                         f"scheduler {self.address}")
+
+    def _submit_task(self, job_id: str, spec: dict) -> None:
         fut = self.client.submit(
             dask_run_job,
             job_id,
-            json.loads(row.spec_json),
+            spec,
             self.plugins,
             self.time_limit_s,
             key=f"orbitdeck-{job_id}-{uuid.uuid4().hex[:8]}",
@@ -126,6 +183,18 @@ class DaskExecutor:
         with self.lock:
             self.futures[job_id] = fut
         fut.add_done_callback(lambda f, jid=job_id: self.finishers.submit(self._finish, jid, f))
+
+    def _running_ids(self) -> list[str]:
+        with self.lock:
+            return list(self.futures)
+
+    def _lost(self, job_id: str) -> None:
+        """Another replica reclaimed the job (our lease lapsed): stop our task, commit nothing."""
+        with self.lock:
+            fut = self.futures.pop(job_id, None)
+        self._signal_cancel(job_id)
+        if fut is not None:
+            fut.cancel()
 
     def _on_event(self, event) -> None:
         _, msg = event
@@ -148,7 +217,8 @@ class DaskExecutor:
             self.finishers.submit(self._mark_started, job_id)
 
     def _mark_started(self, job_id: str) -> None:
-        if self.store.claim(job_id) is None:  # cancelled while waiting in Dask's queue
+        row = self.store.row(job_id)
+        if row is None or row.status != "running" or row.cancel_requested:  # cancelled while in Dask's queue
             self._signal_cancel(job_id)
 
     def _signal_cancel(self, job_id: str) -> None:
@@ -172,10 +242,8 @@ class DaskExecutor:
             self.workers_of.pop(job_id, None)
             self.advanced.pop(job_id, None)
         row = self.store.row(job_id)
-        if row is None or row.status not in ("queued", "running"):
+        if row is None or row.status != "running" or row.lease_owner != self.owner:
             return
-        if row.status == "queued":
-            self.store.claim(job_id)  # a very short task may finish before its "started" event arrives
         if fut.cancelled():
             self.store.finish_cancelled(job_id, "cancelled by request")
             return
@@ -242,6 +310,8 @@ class DaskExecutor:
 
     def stop(self) -> None:
         self.stopping.set()
+        self.keeper.stop()
+        self.wake.set()
         if self.client is not None:
             try:
                 self.client.close(timeout=5)
@@ -250,7 +320,8 @@ class DaskExecutor:
         self.finishers.shutdown(wait=False, cancel_futures=True)
 
     def describe(self) -> dict:
-        info: dict[str, Any] = {"executor": "dask", "scheduler": self.address}
+        info: dict[str, Any] = {"executor": "dask", "scheduler": self.address, "replica": self.owner,
+                                "in_flight": len(self.futures)}
         try:
             info["workers"] = len(self.client.scheduler_info(n_workers=-1).get("workers", {}))
         except Exception:

@@ -8,8 +8,12 @@ and kills the process if it does not within a second. A process that dies mid-jo
 with the reason (exit code or signal) and is replaced; the service keeps serving. The worker
 writes the result files itself, then reports, and only then is the job marked succeeded.
 
-On start it is handed the ids the store re-queued (:meth:`JobStore.recover`), so jobs queued or
-running when the service stopped are run again, under the same id.
+The queue is the database: each slot claims the oldest queued job itself (:meth:`JobStore.claim_next`,
+leased to this replica), polling every ``poll_s`` and woken at once by a submission to this replica,
+so jobs submitted through any replica run on whichever replica has a free worker. A
+:class:`~orbitdeck.execution.leases.LeaseKeeper` renews the leases; every finish is conditional on
+holding the lease. Jobs of a replica that died (its lease expired) are re-queued and run again,
+under the same id.
 """
 
 from __future__ import annotations
@@ -19,12 +23,12 @@ import json
 import logging
 import multiprocessing
 import os
-import queue
 import signal
 import threading
 import time
-from typing import Any
+from typing import Any, Iterable
 
+from orbitdeck.execution.leases import LeasedStore, LeaseKeeper, replica_id
 from orbitdeck.execution.store import JobStore
 from orbitdeck.execution.worker_common import (
     CANCEL_GRACE_S,
@@ -119,6 +123,9 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
             os._exit(0)
 
 
+_UNSET = threading.Event()
+
+
 # ---------------------------------------------------------------------------------------------
 # Local pool
 # ---------------------------------------------------------------------------------------------
@@ -160,28 +167,30 @@ class _Slot(threading.Thread):
 
     # -- main loop
     def run(self) -> None:
-        store = self.pool.store
-        while not self.pool.stopping.is_set():
+        store, pool = self.pool.store, self.pool
+        while not pool.stopping.is_set():
             try:
-                job_id = self.pool.queue.get(timeout=0.5)
-            except queue.Empty:
+                claimed = store.claim_next(pool.owner)
+            except Exception:  # database briefly unreachable: poll again
+                log.exception("claiming a job")
+                claimed = None
+            if claimed is None:
+                pool.wake.wait(pool.poll_s)
+                pool.wake.clear()
                 continue
-            if job_id is None:
-                break
-            spec = store.claim(job_id)
-            if spec is None:
-                continue  # cancelled meanwhile, or already taken
+            job_id, spec = claimed
             self.job_id = job_id
             try:
                 self._run_one(job_id, spec)
             except Exception as exc:  # supervisor bug: never leave a job "running" silently
                 log.exception("supervising job %s", job_id)
-                store.finish_failed(job_id, f"internal error supervising the job: {exc}",
-                                    f"see the server log for job {job_id}")
+                pool.leased.finish_failed(job_id, f"internal error supervising the job: {exc}",
+                                          f"see the server log for job {job_id}")
                 self.kill()
             finally:
                 self.job_id = None
-                self.pool.cancel_events.pop(job_id, None)
+                pool.cancel_events.pop(job_id, None)
+                pool.lost_events.pop(job_id, None)
         if self.conn is not None and self.proc is not None and self.proc.is_alive():
             try:
                 self.conn.send(("stop",))
@@ -191,7 +200,7 @@ class _Slot(threading.Thread):
         self.kill()
 
     def _run_one(self, job_id: str, spec: dict) -> None:
-        store, pool = self.pool.store, self.pool
+        store, pool = self.pool.leased, self.pool
         cancel = pool.cancel_events.setdefault(job_id, threading.Event())
         if self.proc is None or not self.proc.is_alive():
             self.kill()
@@ -209,6 +218,10 @@ class _Slot(threading.Thread):
         while True:
             if pool.stopping.is_set():
                 self.kill()  # the job stays "running" in the store and is re-run on restart
+                return
+            if pool.lost_events.get(job_id, _UNSET).is_set():
+                self.kill()  # reclaimed by another replica (our lease lapsed): it runs there now
+                self.spawn()
                 return
             try:
                 ready = self.conn.poll(0.05)
@@ -265,7 +278,7 @@ class _Slot(threading.Thread):
                 return
 
     def _stop_for_cancel(self, job_id: str) -> None:
-        store = self.pool.store
+        store = self.pool.leased
         try:
             self.conn.send(("cancel", job_id))
             end = time.monotonic() + CANCEL_GRACE_S
@@ -293,7 +306,7 @@ class _Slot(threading.Thread):
             proc.join(timeout=2)
         reason = describe_exit(proc.exitcode if proc is not None else None)
         self.kill()
-        self.pool.store.finish_failed(
+        self.pool.leased.finish_failed(
             job_id,
             f"the worker process died while running the job ({reason})",
             "the process running this job ended abruptly (killed, out of memory, or a crash in "
@@ -304,7 +317,7 @@ class _Slot(threading.Thread):
 
 
 class LocalProcessPool:
-    """``workers`` separate processes on this machine (spawn context)."""
+    """``workers`` separate processes on this machine (spawn context), claiming jobs from the store."""
 
     def __init__(
         self,
@@ -314,35 +327,49 @@ class LocalProcessPool:
         time_limit_s: float = 3600.0,
         plugins: Iterable[str] = (),
         stall_s: float = 0.0,
+        owner: str | None = None,
+        poll_s: float = 0.25,
     ):
         self.store = store
         self.results = results
         self.time_limit_s = time_limit_s
         self.stall_s = stall_s  # watchdog: fail a job without progress for this long (0 = off)
         self.plugins = list(plugins)
-        self.queue: "queue.Queue[str | None]" = queue.Queue()
+        self.owner = owner or replica_id()
+        self.leased = LeasedStore(store, self.owner)
+        self.poll_s = poll_s
+        self.wake = threading.Event()
         self.cancel_events: dict[str, threading.Event] = {}
+        self.lost_events: dict[str, threading.Event] = {}
         self.stopping = threading.Event()
         self.slots = [_Slot(self, i) for i in range(workers)]
+        self.keeper = LeaseKeeper(
+            store,
+            self.owner,
+            running=lambda: [s.job_id for s in self.slots if s.job_id is not None],
+            on_cancel=self.cancel,
+            on_lost=lambda job_id: self.lost_events.setdefault(job_id, threading.Event()).set(),
+            on_requeued=self.wake.set,
+        )
 
     def start(self, queued_ids: Iterable[str] = ()) -> None:
+        """Start the workers; they claim the queued jobs (``queued_ids`` are in the store already)."""
         for slot in self.slots:
             slot.spawn()
-        for job_id in queued_ids:
-            self.queue.put(job_id)
         for slot in self.slots:
             slot.start()
+        self.keeper.start()
 
     def submit(self, job_id: str) -> None:
-        self.queue.put(job_id)
+        self.wake.set()  # the job is in the store: an idle slot of this replica claims it now
 
     def cancel(self, job_id: str) -> None:
         self.cancel_events.setdefault(job_id, threading.Event()).set()
 
     def stop(self) -> None:
         self.stopping.set()
-        for _ in self.slots:
-            self.queue.put(None)
+        self.keeper.stop()
+        self.wake.set()
         for slot in self.slots:
             if slot.is_alive():
                 slot.join(timeout=10)
@@ -351,6 +378,7 @@ class LocalProcessPool:
     def describe(self) -> dict:
         return {
             "executor": "local",
+            "replica": self.owner,
             "workers": len(self.slots),
             "worker_pids": [s.pid() for s in self.slots],
             "busy": sum(1 for s in self.slots if s.job_id is not None),

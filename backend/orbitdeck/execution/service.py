@@ -35,6 +35,8 @@ class ResultGone(LookupError):
     """A succeeded job whose result files are no longer on disk (deleted, or another machine's disk)."""
 
 
+PARTIAL_WRITE_AGE_S = 600.0  # a result write takes seconds; an older temporary folder is a dead writer's
+
 GONE_MESSAGE = (
     "the result of this job is no longer on the server (its result files were deleted); the job's spec "
     "is still available (export/spec): submit it again to recompute the result"
@@ -61,8 +63,11 @@ class JobService:
         self.code_version = code_version()
 
     def start(self) -> None:
-        self.results.remove_partial_writes()
-        self.executor.start(self.store.recover())
+        """Re-queue the jobs of dead replicas (expired leases; this replica's own from before a
+        restart) and start the executor, which claims queued jobs from the store. Partial result
+        writes are only removed when old enough that no live replica can still be writing them."""
+        self.results.remove_partial_writes(older_than_s=PARTIAL_WRITE_AGE_S)
+        self.executor.start(self.store.recover(getattr(self.executor, "owner", None)))
 
     def stop(self) -> None:
         self.executor.stop()

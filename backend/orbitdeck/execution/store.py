@@ -1,13 +1,21 @@
-"""The durable job store: SQLAlchemy 2 tables for jobs, share links and sweeps.
+"""The durable job store: SQLAlchemy 2 tables for jobs, share links and sweeps, on SQLite or PostgreSQL.
 
-A status change is committed to the database before anyone can read it, and a job is only
-marked ``succeeded`` after its result files are on disk (see :mod:`orbitdeck.jobs.results`),
-so a crash at any moment leaves either the old state or the new one. Every transition is a
-conditional ``UPDATE ... WHERE status = ...``, so two threads (or two API replicas on one
-PostgreSQL) can never both start or both finish the same job.
+The database is the queue. A status change is committed before anyone can read it, and a job is
+only marked ``succeeded`` after its result files are on disk (see :mod:`orbitdeck.jobs.results`),
+so a crash at any moment leaves either the old state or the new one.
+
+Claiming is safe with many claimers (threads, processes, API replicas): :meth:`JobStore.claim_next`
+picks the oldest queued row with ``SELECT … FOR UPDATE SKIP LOCKED`` on PostgreSQL (under SQLite's
+single write lock there) and moves it to ``running`` with a conditional ``UPDATE … WHERE status =
+'queued'``, writing a lease: the claiming replica (``lease_owner``) and an expiry that the replica's
+heartbeat (:meth:`renew`) pushes forward. Every finish is conditional on the lease owner, so a replica
+that lost its lease cannot overwrite the job. :meth:`reclaim_expired` re-queues only jobs whose lease
+has expired (their replica died), never a live replica's jobs. Lease expiries are compared on the
+replicas' UTC clocks: keep them synchronized (NTP) well within the lease length.
 
 Job ids are ``uuid4`` hex (122 random bits, not sequential); share tokens are
-``secrets.token_urlsafe(24)`` (192 bits) and only their SHA-256 is stored.
+``secrets.token_urlsafe(24)`` (192 bits) and only their SHA-256 is stored. The schema is made and
+upgraded by the Alembic migrations in :mod:`orbitdeck.execution.migrations`.
 """
 
 from __future__ import annotations
@@ -16,7 +24,7 @@ import hashlib
 import json
 import secrets
 import uuid
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -42,6 +50,7 @@ ACTIVE = ("queued", "running")
 FINISHED = ("succeeded", "failed", "cancelled")
 STATUSES = ACTIVE + FINISHED
 MAX_ATTEMPTS = 3  # a job whose run was interrupted by a service stop this often is given up
+DEFAULT_LEASE_S = 30.0  # a claim not renewed for this long is taken to belong to a dead replica
 
 
 def _now() -> datetime:
@@ -79,6 +88,8 @@ class JobRow(Base):
     cancel_requested: Mapped[bool] = mapped_column(Boolean, default=False)
     cached_from: Mapped[str | None] = mapped_column(String(32), nullable=True)
     sweep_id: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
+    lease_owner: Mapped[str | None] = mapped_column(String(120), nullable=True, index=True)
+    lease_expires_at: Mapped[datetime | None] = mapped_column(DateTime, nullable=True)
 
 
 class ShareRow(Base):
@@ -155,15 +166,27 @@ def job_view(row: JobRow) -> dict[str, Any]:
 class JobStore:
     """All database access of the service. Thread-safe: each call opens its own session."""
 
-    def __init__(self, database_url: str):
+    def __init__(self, database_url: str, lease_s: float = DEFAULT_LEASE_S, migrate: bool = True):
+        database_url = engine_url(database_url)
+        self.lease_s = float(lease_s)
         if database_url.startswith("sqlite:///"):
             Path(database_url.removeprefix("sqlite:///")).expanduser().parent.mkdir(parents=True, exist_ok=True)
             self.engine = create_engine(database_url, connect_args={"timeout": 30, "check_same_thread": False})
             event.listen(self.engine, "connect", _sqlite_pragmas)
         else:
-            self.engine = create_engine(database_url, pool_pre_ping=True)
-        Base.metadata.create_all(self.engine)
+            self.engine = create_engine(database_url, pool_pre_ping=True, pool_size=10, max_overflow=20)
+        if migrate:
+            from orbitdeck.execution.migrations import upgrade
+
+            upgrade(self.engine)
         self._session = sessionmaker(self.engine, expire_on_commit=False)
+
+    @property
+    def dialect(self) -> str:
+        return self.engine.dialect.name
+
+    def close(self) -> None:
+        self.engine.dispose()
 
     # ---- jobs -------------------------------------------------------------------------------
     def _lock_queue(self, s) -> None:
@@ -253,13 +276,24 @@ class JobStore:
         with self._session() as s:
             return s.scalar(select(func.count()).select_from(JobRow).where(JobRow.status.in_(ACTIVE))) or 0
 
-    def _transition(self, job_id: str, from_status: tuple[str, ...], **values) -> bool:
+    def _transition(self, job_id: str, from_status: tuple[str, ...], owner: str | None = None, **values) -> bool:
+        """Conditional update: only from ``from_status``, and (``owner`` given) only while that
+        replica holds the job's lease."""
+        where = [JobRow.id == job_id, JobRow.status.in_(from_status)]
+        if owner is not None:
+            where.append(JobRow.lease_owner == owner)
         with self._session.begin() as s:
-            res = s.execute(update(JobRow).where(JobRow.id == job_id, JobRow.status.in_(from_status)).values(**values))
+            res = s.execute(update(JobRow).where(*where).values(**values))
             return res.rowcount == 1
 
-    def claim(self, job_id: str) -> dict | None:
-        """queued -> running; returns the spec, or None if the job is not queued any more."""
+    def _lease_values(self, owner: str | None) -> dict:
+        if owner is None:
+            return {}
+        return {"lease_owner": owner, "lease_expires_at": _now() + timedelta(seconds=self.lease_s)}
+
+    def claim(self, job_id: str, owner: str | None = None) -> dict | None:
+        """queued -> running (leased to ``owner`` if given); returns the spec, or None if the job is
+        not queued any more."""
         ok = self._transition(
             job_id,
             ("queued",),
@@ -268,11 +302,98 @@ class JobStore:
             progress=0.0,
             message="started",
             attempts=JobRow.attempts + 1,
+            **self._lease_values(owner),
         )
         if not ok:
             return None
         row = self.row(job_id)
         return json.loads(row.spec_json) if row else None
+
+    def claim_next(self, owner: str) -> tuple[str, dict] | None:
+        """Take the oldest queued job for ``owner``: (job id, spec), or None when none is queued.
+
+        PostgreSQL: ``SELECT … FOR UPDATE SKIP LOCKED`` so concurrent claimers take different rows
+        without waiting; SQLite: inside its single write lock. Both then run the conditional
+        ``UPDATE … WHERE status = 'queued'``, so a row is claimed by exactly one caller."""
+        oldest = select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id).limit(1)
+        with self._session() as s:  # cheap read first: idle polling takes no lock
+            if s.scalar(oldest) is None:
+                return None
+        for _ in range(8):
+            with self._session.begin() as s:
+                if self.dialect == "sqlite":
+                    s.execute(text("UPDATE jobs SET status = status WHERE 1 = 0"))  # take the write lock now
+                job_id = s.scalar(oldest.with_for_update(skip_locked=True))
+                if job_id is None:
+                    return None
+                res = s.execute(
+                    update(JobRow)
+                    .where(JobRow.id == job_id, JobRow.status == "queued")
+                    .values(
+                        status="running",
+                        started_at=_now(),
+                        progress=0.0,
+                        message="started",
+                        attempts=JobRow.attempts + 1,
+                        **self._lease_values(owner),
+                    )
+                )
+                if res.rowcount == 1:
+                    return job_id, json.loads(s.scalar(select(JobRow.spec_json).where(JobRow.id == job_id)))
+        return None
+
+    def renew(self, owner: str) -> tuple[set[str], set[str]]:
+        """The heartbeat: extend every lease ``owner`` holds; returns (ids it holds, those of them
+        whose cancel was requested, from any replica)."""
+        with self._session.begin() as s:
+            s.execute(
+                update(JobRow)
+                .where(JobRow.lease_owner == owner, JobRow.status == "running")
+                .values(lease_expires_at=_now() + timedelta(seconds=self.lease_s))
+            )
+            rows = s.execute(
+                select(JobRow.id, JobRow.cancel_requested).where(JobRow.lease_owner == owner, JobRow.status == "running")
+            ).all()
+        return {r.id for r in rows}, {r.id for r in rows if r.cancel_requested}
+
+    def reclaim_expired(self, previous_owner: str | None = None) -> list[str]:
+        """Jobs ``running`` under an expired lease (their replica stopped renewing it), or under
+        ``previous_owner`` (this replica's own id from before a restart), go back to the queue;
+        cancelled if a cancel was requested, failed after ``MAX_ATTEMPTS`` interrupted runs.
+        A live replica's jobs are never touched. Returns the re-queued ids."""
+        now = _now()
+        dead = (JobRow.lease_expires_at.is_(None)) | (JobRow.lease_expires_at < now)
+        if previous_owner is not None:
+            dead = dead | (JobRow.lease_owner == previous_owner)
+        running_dead = (JobRow.status == "running") & dead
+        with self._session.begin() as s:
+            s.execute(
+                update(JobRow)
+                .where(running_dead, JobRow.cancel_requested.is_(True))
+                .values(status="cancelled", message="cancelled (the replica running it stopped)", finished_at=now,
+                        lease_expires_at=None)
+            )
+            s.execute(
+                update(JobRow)
+                .where(running_dead, JobRow.attempts >= MAX_ATTEMPTS)
+                .values(
+                    status="failed",
+                    message="failed",
+                    finished_at=now,
+                    lease_expires_at=None,
+                    error_msg=f"the service stopped during each of {MAX_ATTEMPTS} runs of this job; given up",
+                    error_diagnostic="interrupted by service restarts",
+                )
+            )
+            ids = list(s.scalars(select(JobRow.id).where(running_dead).with_for_update(skip_locked=True)))
+            if ids:
+                s.execute(
+                    update(JobRow)
+                    .where(JobRow.id.in_(ids), running_dead)
+                    .values(status="queued", progress=0.0, message="re-queued: the replica running it stopped",
+                            lease_owner=None, lease_expires_at=None)
+                )
+        return ids
 
     def set_progress(self, job_id: str, fraction: float, message: str) -> bool:
         """Record progress; returns True if a cancel was requested meanwhile."""
@@ -285,10 +406,14 @@ class JobStore:
             )
             return bool(s.scalar(select(JobRow.cancel_requested).where(JobRow.id == job_id)))
 
-    def finish_succeeded(self, job_id: str, result_key: str, result_status: str, summary: dict) -> bool:
+    def finish_succeeded(
+        self, job_id: str, result_key: str, result_status: str, summary: dict, owner: str | None = None
+    ) -> bool:
         return self._transition(
             job_id,
             ("running",),
+            owner,
+            lease_expires_at=None,
             status="succeeded",
             progress=1.0,
             message="done",
@@ -298,12 +423,14 @@ class JobStore:
             summary_json=json.dumps(summary),
         )
 
-    def finish_failed(self, job_id: str, msg: str, diagnostic: str = "") -> bool:
+    def finish_failed(self, job_id: str, msg: str, diagnostic: str = "", owner: str | None = None) -> bool:
         """Fail a job. Both texts are shown to users (also on shared pages), so they are cut to
         plain one-line messages without tracebacks or server paths; details belong in the log."""
         return self._transition(
             job_id,
-            ACTIVE,
+            ("running",) if owner is not None else ACTIVE,
+            owner,
+            lease_expires_at=None,
             status="failed",
             message="failed",
             finished_at=_now(),
@@ -311,8 +438,11 @@ class JobStore:
             error_diagnostic=public_message(diagnostic, 4000),
         )
 
-    def finish_cancelled(self, job_id: str, message: str = "cancelled") -> bool:
-        return self._transition(job_id, ACTIVE, status="cancelled", message=message, finished_at=_now())
+    def finish_cancelled(self, job_id: str, message: str = "cancelled", owner: str | None = None) -> bool:
+        return self._transition(
+            job_id, ("running",) if owner is not None else ACTIVE, owner,
+            lease_expires_at=None, status="cancelled", message=message, finished_at=_now(),
+        )
 
     def request_cancel(self, job_id: str) -> str | None:
         """Cancel a queued job at once; flag a running one for its executor. Returns the new status."""
@@ -324,31 +454,11 @@ class JobStore:
         row = self.row(job_id)
         return None if row is None else row.status
 
-    def recover(self) -> list[str]:
-        """After a restart: jobs left ``running`` go back to the queue (or fail after
-        ``MAX_ATTEMPTS`` interrupted runs); returns every queued id, oldest first."""
-        with self._session.begin() as s:
-            s.execute(
-                update(JobRow)
-                .where(JobRow.status == "running", JobRow.cancel_requested.is_(True))
-                .values(status="cancelled", message="cancelled (service restarted)", finished_at=_now())
-            )
-            s.execute(
-                update(JobRow)
-                .where(JobRow.status == "running", JobRow.attempts >= MAX_ATTEMPTS)
-                .values(
-                    status="failed",
-                    message="failed",
-                    finished_at=_now(),
-                    error_msg=f"the service stopped during each of {MAX_ATTEMPTS} runs of this job; given up",
-                    error_diagnostic="interrupted by service restarts",
-                )
-            )
-            s.execute(
-                update(JobRow)
-                .where(JobRow.status == "running")
-                .values(status="queued", progress=0.0, message="re-queued after a service restart")
-            )
+    def recover(self, owner: str | None = None) -> list[str]:
+        """At start-up: re-queue the jobs of dead replicas (expired leases, or ``owner``'s own from
+        before a restart; see :meth:`reclaim_expired`); returns every queued id, oldest first.
+        Jobs a live replica is running keep running there."""
+        self.reclaim_expired(previous_owner=owner)
         with self._session() as s:
             return list(
                 s.scalars(select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id))
@@ -414,6 +524,15 @@ class JobStore:
             "job_ids": ids,
             "jobs": [jobs[i] for i in ids if i in jobs],
         }
+
+
+def engine_url(database_url: str) -> str:
+    """A PostgreSQL URL without a driver (``postgresql://``, ``postgres://``) means psycopg 3, the
+    pinned driver (SQLAlchemy's default would be psycopg2, which is not installed)."""
+    for prefix in ("postgresql://", "postgres://"):
+        if database_url.startswith(prefix):
+            return "postgresql+psycopg://" + database_url.removeprefix(prefix)
+    return database_url
 
 
 def _sqlite_pragmas(dbapi_connection, _record) -> None:

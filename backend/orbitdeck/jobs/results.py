@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import time
 import unicodedata
 import uuid
 from pathlib import Path
@@ -125,10 +126,18 @@ class ResultFiles:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
 
-    def remove_partial_writes(self) -> int:
-        """Delete temporary folders left by writers killed mid-write (call before workers start)."""
+    def remove_partial_writes(self, older_than_s: float = 0.0) -> int:
+        """Delete temporary folders left by writers killed mid-write (call before workers start).
+        With ``older_than_s``, only those not modified for that long (other API replicas sharing
+        the results volume may be writing the younger ones)."""
         count = 0
+        cutoff = time.time() - older_than_s
         for tmp in self.root.glob("*/.*.tmp-*"):
+            try:
+                if older_than_s and tmp.stat().st_mtime > cutoff:
+                    continue
+            except FileNotFoundError:
+                continue
             shutil.rmtree(tmp, ignore_errors=True)
             count += 1
         return count

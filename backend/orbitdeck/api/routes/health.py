@@ -1,4 +1,4 @@
-"""Liveness: the service answers, with its code version and executor."""
+"""Liveness: the service answers, with its code version, executor (and this replica's id) and database."""
 
 from __future__ import annotations
 
@@ -18,4 +18,5 @@ def health(service: JobService = Depends(get_service)):
         "version": service.code_version,
         "executor": service.executor.describe(),
         "active_jobs": service.store.count_active(),
+        "database": service.store.dialect,
     }
