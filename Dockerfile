@@ -18,7 +18,9 @@ COPY frontend frontend
 # editable: the package finds data/ and frontend/ beside backend/ as in the repository
 RUN pip install --no-deps -e ./backend
 
-RUN useradd --create-home --uid 1000 orbitdeck && mkdir -p /data && chown orbitdeck /data
+# /results: the result files volume shared by the API replicas (docker-compose.yml); /data: a single
+# service's SQLite database. The PostgreSQL driver is psycopg's binary wheel (libpq inside): no apt packages.
+RUN useradd --create-home --uid 1000 orbitdeck && mkdir -p /data /results && chown orbitdeck /data /results
 USER orbitdeck
 
 EXPOSE 8000 8786 8787

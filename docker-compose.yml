@@ -1,5 +1,8 @@
-# OrbitDeck service with its jobs on a Dask cluster: `docker compose up --build`, then
-# http://127.0.0.1:8000. The database and result files live in the `orbitdeck-data` volume.
+# OrbitDeck for a team: `docker compose up --build`, then http://127.0.0.1:8001 or :8002 (either replica;
+# put any HTTP load balancer in front of both for one address). PostgreSQL holds the jobs, the queue,
+# the leases and the share links; the `orbitdeck-results` volume, mounted by both API replicas, holds the
+# result files (every replica serves every result); the jobs run as tasks on the Dask cluster
+# (scheduler + two workers) shared by both replicas. See README "Running it for a team".
 # The same commands run without Docker in tests/api/test_compose_commands.py. Every command is
 # `python -m …`: it runs the image's (or the venv's) interpreter, never whatever is first on PATH.
 name: orbitdeck
@@ -9,29 +12,62 @@ x-image: &image
   image: orbitdeck:latest
   restart: unless-stopped
 
+x-api: &api
+  <<: *image
+  command: ["python", "-m", "orbitdeck", "serve", "--host", "0.0.0.0", "--port", "8000"]
+  volumes:
+    - orbitdeck-results:/results
+  depends_on:
+    postgres:
+      condition: service_healthy
+    dask-scheduler:
+      condition: service_started
+  healthcheck:
+    test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/health')"]
+    interval: 10s
+    timeout: 5s
+    retries: 5
+
+x-api-env: &api-env
+  # change the password (here and in the postgres service) for anything but a trial on one machine
+  DATABASE_URL: "postgresql://orbitdeck:orbitdeck@postgres:5432/orbitdeck"
+  ORBITDECK_RESULTS_DIR: "/results"
+  ORBITDECK_DASK_SCHEDULER: "tcp://dask-scheduler:8786"
+  ORBITDECK_JOB_TIME_LIMIT_S: "3600"
+  ORBITDECK_QUEUE_LIMIT: "1000"
+  ORBITDECK_LEASE_S: "30"
+
 services:
-  api:
-    <<: *image
-    command: ["python", "-m", "orbitdeck", "serve", "--host", "0.0.0.0", "--port", "8000"]
+  postgres:
+    image: postgres:15
+    restart: unless-stopped
     environment:
-      DATABASE_URL: "sqlite:////data/orbitdeck.sqlite3"
-      ORBITDECK_RESULTS_DIR: "/data/results"
-      ORBITDECK_DASK_SCHEDULER: "tcp://dask-scheduler:8786"
-      ORBITDECK_JOB_TIME_LIMIT_S: "3600"
-      ORBITDECK_QUEUE_LIMIT: "1000"
-    ports:
-      - "127.0.0.1:8000:8000"
+      POSTGRES_USER: "orbitdeck"
+      POSTGRES_PASSWORD: "orbitdeck"
+      POSTGRES_DB: "orbitdeck"
     volumes:
-      - orbitdeck-data:/data
-    depends_on:
-      - dask-scheduler
-      - dask-worker-1
-      - dask-worker-2
+      - orbitdeck-postgres:/var/lib/postgresql/data
     healthcheck:
-      test: ["CMD", "python", "-c", "import urllib.request; urllib.request.urlopen('http://127.0.0.1:8000/api/health')"]
-      interval: 10s
+      test: ["CMD", "pg_isready", "-U", "orbitdeck", "-d", "orbitdeck"]
+      interval: 5s
       timeout: 5s
-      retries: 5
+      retries: 10
+
+  api-1:
+    <<: *api
+    environment:
+      <<: *api-env
+      ORBITDECK_REPLICA_ID: "api-1"
+    ports:
+      - "127.0.0.1:8001:8000"
+
+  api-2:
+    <<: *api
+    environment:
+      <<: *api-env
+      ORBITDECK_REPLICA_ID: "api-2"
+    ports:
+      - "127.0.0.1:8002:8000"
 
   dask-scheduler:
     <<: *image
@@ -52,4 +88,5 @@ services:
       - dask-scheduler
 
 volumes:
-  orbitdeck-data:
+  orbitdeck-postgres:
+  orbitdeck-results:
