@@ -53,7 +53,11 @@ class PostgresServer:
         self.port = _free_port()
         self.user_kw: dict = {}
         if os.geteuid() == 0:
-            pw = pwd.getpwnam("postgres")
+            try:
+                pw = pwd.getpwnam("postgres")
+            except KeyError:
+                raise RuntimeError("PostgreSQL refuses to run as root and there is no 'postgres' user to run it as "
+                                   "(Debian's postgresql package creates it)") from None
             os.chown(self.root, pw.pw_uid, pw.pw_gid)
             self.user_kw = {"user": pw.pw_uid, "group": pw.pw_gid, "extra_groups": []}
 
@@ -80,7 +84,7 @@ class PostgresServer:
         import psycopg
 
         name = f"{prefix}_{uuid.uuid4().hex[:12]}"
-        with psycopg.connect(self.url().replace("postgresql://", "postgresql://", 1), autocommit=True) as conn:
+        with psycopg.connect(self.url(), autocommit=True) as conn:
             conn.execute(f'CREATE DATABASE "{name}"')
         return self.url(name)
 

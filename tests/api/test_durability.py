@@ -11,8 +11,8 @@ from tests.api.conftest import Server, submit, wait_for, wait_running
 from tests.api.selftest_kind import expected_x
 
 
-def test_kill9_with_queued_and_running_jobs_then_restart(tmp_path):
-    srv = Server(tmp_path / "svc").start()
+def test_kill9_with_queued_and_running_jobs_then_restart(tmp_path, database_url):
+    srv = Server(tmp_path / "svc", database_url).start()
     try:
         with srv.client() as c:
             done_before = submit(c, {"kind": "selftest", "steps": 40, "step_s": 0.0, "value": 0.0}, cache=False)

@@ -183,8 +183,8 @@ def test_result_folder_gone_is_410_everywhere(client, server):
 
 
 # ---- 5. atomic queue limit ---------------------------------------------------------------------
-def test_queue_limit_holds_under_concurrent_submissions(tmp_path_factory):
-    srv = Server(tmp_path_factory.mktemp("queue"), ORBITDECK_WORKERS=0, ORBITDECK_QUEUE_LIMIT=1000).start()
+def test_queue_limit_holds_under_concurrent_submissions(tmp_path_factory, database_url):
+    srv = Server(tmp_path_factory.mktemp("queue"), database_url, ORBITDECK_WORKERS=0, ORBITDECK_QUEUE_LIMIT=1000).start()
     try:
         values = list(range(1100))
         chunks = [values[k::32] for k in range(32)]  # 1,100 submissions from 32 threads

@@ -172,3 +172,23 @@ def test_live_leases_are_kept_expired_ones_reclaimed_and_stale_owners_cannot_fin
     finally:
         a.close()
         b.close()
+
+
+def test_missing_postgres_fails_unless_explicitly_allowed():
+    """Without the server binaries the PostgreSQL tests fail with the install hint (CI never skips
+    them silently); ORBITDECK_ALLOW_NO_POSTGRES=1 turns that into a skip."""
+    import os
+    import subprocess
+    import sys
+
+    from tests.api.conftest import REPO
+
+    target = "tests/api/test_store_leases.py::test_migrations_upgrade_a_populated_database_on_both_databases[postgresql]"
+    env = {**os.environ, "ORBITDECK_PG_BINDIR": "/nonexistent"}
+    env.pop("ORBITDECK_ALLOW_NO_POSTGRES", None)
+    run = lambda e: subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", target],
+                                   cwd=REPO, env=e, capture_output=True, text=True, timeout=120)
+    failed = run(env)
+    assert failed.returncode == 1 and "apt-get install -y postgresql" in failed.stdout, failed.stdout[-2000:]
+    skipped = run({**env, "ORBITDECK_ALLOW_NO_POSTGRES": "1"})
+    assert skipped.returncode == 0 and "1 skipped" in skipped.stdout, skipped.stdout[-2000:]
