@@ -1,7 +1,8 @@
 """docker-compose.yml, run without Docker: its scheduler, worker and two api commands with the api's
 environment (the PostgreSQL service replaced by the tests' throwaway server, paths moved to a
 temporary folder, hosts to loopback) make a working service: a job submitted through each replica
-completes on the Dask workers, and each replica serves the other's job and result."""
+completes on the Dask workers, each replica serves the other's job and result, and a cancel through
+one replica stops a task the other put on the cluster."""
 
 from __future__ import annotations
 
@@ -14,7 +15,7 @@ from urllib.parse import urlsplit
 import yaml
 
 from orbitdeck.jobs.presets import load_preset
-from tests.api.conftest import REPO, Server, free_port, submit, wait_for
+from tests.api.conftest import REPO, Server, free_port, submit, wait_for, wait_running
 
 APIS = ("api-1", "api-2")
 
@@ -81,6 +82,11 @@ def test_compose_services_run_as_written(tmp_path, postgres):
             job = wait_for(c, other, timeout=120)
             assert job["status"] == "succeeded", job
             assert c.get(f"/api/jobs/{other}/result", params={"max_points": 10}).status_code == 200
+        # a cancel through api-2 stops a task api-1 put on the shared cluster
+        long_id = submit(clients[0], {"kind": "selftest", "steps": 3000, "step_s": 0.01}, cache=False)
+        wait_running(clients[0], long_id)
+        clients[1].post(f"/api/jobs/{long_id}/cancel")
+        assert wait_for(clients[1], long_id, timeout=15)["status"] == "cancelled"
         for c in clients:
             c.close()
         assert len([p for p in (tmp_path / "results").glob("*/*") if p.is_dir()]) == 2

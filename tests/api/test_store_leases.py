@@ -192,3 +192,32 @@ def test_missing_postgres_fails_unless_explicitly_allowed():
     assert failed.returncode == 1 and "apt-get install -y postgresql" in failed.stdout, failed.stdout[-2000:]
     skipped = run({**env, "ORBITDECK_ALLOW_NO_POSTGRES": "1"})
     assert skipped.returncode == 0 and "1 skipped" in skipped.stdout, skipped.stdout[-2000:]
+
+
+def test_start_removes_only_partial_writes_no_live_replica_can_own(store_url, tmp_path):
+    """On a shared results volume a replica starting must not delete another live replica's
+    in-progress write (a job running under a live lease), only dead writers' leftovers."""
+    from orbitdeck.execution.service import JobService
+    from orbitdeck.jobs.results import ResultFiles
+
+    store = JobStore(store_url)
+    try:
+        live, dead = _fill(store, 2)
+        assert store.claim_next("other-replica")[0] == live
+        results = ResultFiles(tmp_path / "results")
+        for job_id in (live, dead):
+            (results.root / job_id[:2] / f".{job_id}.tmp-0123abcd").mkdir(parents=True)
+
+        class Executor:
+            owner = "starting-replica"
+            queued = None
+
+            def start(self, queued):
+                self.queued = queued
+
+        executor = Executor()
+        JobService(store, results, executor, cost_budget=1.0, queue_limit=10).start()
+        left = sorted(p.name for p in results.root.glob("*/.*.tmp-*"))
+        assert left == [f".{live}.tmp-0123abcd"] and executor.queued == [dead]
+    finally:
+        store.close()

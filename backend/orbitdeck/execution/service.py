@@ -64,10 +64,17 @@ class JobService:
 
     def start(self) -> None:
         """Re-queue the jobs of dead replicas (expired leases; this replica's own from before a
-        restart) and start the executor, which claims queued jobs from the store. Partial result
-        writes are only removed when old enough that no live replica can still be writing them."""
-        self.results.remove_partial_writes(older_than_s=PARTIAL_WRITE_AGE_S)
-        self.executor.start(self.store.recover(getattr(self.executor, "owner", None)))
+        restart), remove partial result writes no live replica can own, and start the executor,
+        which claims queued jobs from the store."""
+        queued = self.store.recover(getattr(self.executor, "owner", None))
+        self.results.remove_partial_writes(self._still_writing)
+        self.executor.start(queued)
+
+    def _still_writing(self, job_id: str, age_s: float) -> bool:
+        """A partial write may still be in progress only for a job running (under another
+        replica's live lease) and only for a while: a write takes seconds."""
+        row = self.store.row(job_id)
+        return row is not None and row.status == "running" and age_s < PARTIAL_WRITE_AGE_S
 
     def stop(self) -> None:
         self.executor.stop()

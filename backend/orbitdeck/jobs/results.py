@@ -22,7 +22,7 @@ import time
 import unicodedata
 import uuid
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import orjson
@@ -126,17 +126,17 @@ class ResultFiles:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
 
-    def remove_partial_writes(self, older_than_s: float = 0.0) -> int:
+    def remove_partial_writes(self, still_writing: Callable[[str, float], bool] | None = None) -> int:
         """Delete temporary folders left by writers killed mid-write (call before workers start).
-        With ``older_than_s``, only those not modified for that long (other API replicas sharing
-        the results volume may be writing the younger ones)."""
+        ``still_writing(key, age_s)`` keeps those a live writer may still own (other API replicas
+        share the results volume)."""
         count = 0
-        cutoff = time.time() - older_than_s
         for tmp in self.root.glob("*/.*.tmp-*"):
             try:
-                if older_than_s and tmp.stat().st_mtime > cutoff:
-                    continue
+                age_s = time.time() - tmp.stat().st_mtime
             except FileNotFoundError:
+                continue
+            if still_writing is not None and still_writing(tmp.name[1:].split(".tmp-")[0], age_s):
                 continue
             shutil.rmtree(tmp, ignore_errors=True)
             count += 1
