@@ -7,18 +7,17 @@ queue machinery itself — admission, claim under a lease, run, commit — is wh
 round-robin over the replicas. Printed: submit latency p50 / p99 [ms], submissions per second,
 and completed jobs per second from the first submission to the last job finished.
 
-Run: ``python3 benchmarks/replica_bench.py [--jobs 300]`` (about a minute and a half; 2 cores).
+Each case runs ``--repeats`` times (default 3), the cases interleaved, and the medians are printed:
+on a shared machine one run of a case can be off by a factor of two.
+
+Run: ``python3 benchmarks/replica_bench.py [--jobs 300] [--repeats 3]`` (about four minutes; 2 cores).
 Bounded: every wait has a timeout; everything listens on 127.0.0.1 and is stopped at the end.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
-import signal
-import socket
 import statistics
-import subprocess
 import sys
 import tempfile
 import time
@@ -31,58 +30,11 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 sys.path.insert(0, str(REPO / "backend"))
 
+from tests.api.conftest import Server  # noqa: E402  (the tests' service process: serve on a free loopback port)
 from tests.pg_server import PostgresServer, find_bindir, missing_message  # noqa: E402
 
 FINISHED = ("succeeded", "failed", "cancelled")
 CLIENTS = 8
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-class Replica:
-    def __init__(self, root: Path, name: str, database_url: str, results: Path, workers: int):
-        root.mkdir(parents=True, exist_ok=True)
-        self.url = f"http://127.0.0.1:{free_port()}"
-        self.log = open(root / f"{name}.log", "wb")
-        env = {
-            **os.environ,
-            "PYTHONPATH": os.pathsep.join([str(REPO), str(REPO / "backend")]),
-            "DATABASE_URL": database_url,
-            "ORBITDECK_RESULTS_DIR": str(results),
-            "ORBITDECK_PLUGINS": "tests.api.selftest_kind",
-            "ORBITDECK_WORKERS": str(workers),
-            "ORBITDECK_REPLICA_ID": name,
-            "ORBITDECK_QUEUE_LIMIT": "100000",
-        }
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "orbitdeck", "serve", "--host", "127.0.0.1", "--port", self.url.rsplit(":", 1)[1]],
-            cwd=REPO, env=env, stdout=self.log, stderr=subprocess.STDOUT, start_new_session=True,
-        )
-
-    def wait_ready(self, timeout: float = 90.0) -> None:
-        end = time.monotonic() + timeout
-        while time.monotonic() < end:
-            if self.proc.poll() is not None:
-                raise RuntimeError(f"replica exited; see {self.log.name}")
-            try:
-                if httpx.get(self.url + "/api/health", timeout=1).status_code == 200:
-                    return
-            except httpx.HTTPError:
-                pass
-            time.sleep(0.1)
-        raise RuntimeError(f"replica did not start; see {self.log.name}")
-
-    def close(self) -> None:
-        self.proc.send_signal(signal.SIGTERM)
-        try:
-            self.proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.killpg(self.proc.pid, signal.SIGKILL)
-            self.proc.wait(timeout=10)
 
 
 def wait_all(client: httpx.Client, ids: list[str], timeout: float = 300.0) -> None:
@@ -102,12 +54,15 @@ def wait_all(client: httpx.Client, ids: list[str], timeout: float = 300.0) -> No
 
 
 def run_case(root: Path, label: str, database_url: str, replicas: int, n_jobs: int) -> dict:
-    results = root / "results"
-    nodes = [Replica(root, f"api-{k + 1}", database_url, results, workers=2 // replicas) for k in range(replicas)]
+    nodes = [
+        Server(root / f"api-{k + 1}", database_url, ORBITDECK_RESULTS_DIR=root / "results", ORBITDECK_WORKERS=2 // replicas,
+               ORBITDECK_REPLICA_ID=f"api-{k + 1}", ORBITDECK_QUEUE_LIMIT=100_000)
+        for k in range(replicas)
+    ]
     try:
         for node in nodes:
-            node.wait_ready()
-        clients = [httpx.Client(base_url=n.url, timeout=60) for n in nodes]
+            node.start(timeout=90)
+        clients = [node.client(timeout=60) for node in nodes]
         # warm-up: one job through every replica (worker processes spawned, imports done)
         warm = [c.post("/api/jobs", json={"kind": "selftest", "steps": 1, "step_s": 0.0, "value": -1.0 - k},
                        params={"cache": "false"}).json()["id"] for k, c in enumerate(clients)]
@@ -137,7 +92,7 @@ def run_case(root: Path, label: str, database_url: str, replicas: int, n_jobs: i
             c.close()
     finally:
         for node in nodes:
-            node.close()
+            node.stop()
     lat = sorted(dt for dt, _ in out)
     row = {
         "case": label,
@@ -146,7 +101,7 @@ def run_case(root: Path, label: str, database_url: str, replicas: int, n_jobs: i
         "submit_per_s": n_jobs / t_submit,
         "jobs_per_s": n_jobs / t_done,
     }
-    print(f"{label:<34} submit p50 {row['p50_ms']:6.1f} ms  p99 {row['p99_ms']:6.1f} ms  "
+    print(f"{label:<20} submit p50 {row['p50_ms']:6.1f} ms  p99 {row['p99_ms']:6.1f} ms  "
           f"{row['submit_per_s']:6.1f} submissions/s  {row['jobs_per_s']:6.1f} jobs/s completed", flush=True)
     return row
 
@@ -154,28 +109,32 @@ def run_case(root: Path, label: str, database_url: str, replicas: int, n_jobs: i
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=300)
+    parser.add_argument("--repeats", type=int, default=3, help="rounds over the four cases (medians printed)")
     args = parser.parse_args()
     bindir = find_bindir()
     if bindir is None:
         sys.exit(missing_message())
-    print(f"{args.jobs} selftest jobs, {CLIENTS} concurrent clients, 2 local workers in total, loopback", flush=True)
+    print(f"{args.jobs} selftest jobs, {CLIENTS} concurrent clients, 2 local workers in total, loopback; "
+          f"{args.repeats} rounds, cases interleaved", flush=True)
+    rows: dict[str, list[dict]] = {}
     with tempfile.TemporaryDirectory(prefix="orbitdeck-replica-bench-") as tmp:
-        root = Path(tmp)
         pg = PostgresServer(bindir).start()
         try:
-            rows = []
-            for replicas in (1, 2):
-                label = f"SQLite, {replicas} replica(s) x {2 // replicas} worker(s)"
-                rows.append(run_case(root / f"sqlite{replicas}", label,
-                                     f"sqlite:///{root / f'sqlite{replicas}' / 'db.sqlite3'}", replicas, args.jobs))
-                label = f"PostgreSQL, {replicas} replica(s) x {2 // replicas} worker(s)"
-                rows.append(run_case(root / f"pg{replicas}", label, pg.create_database("bench"), replicas, args.jobs))
+            for rep in range(args.repeats):
+                for replicas in (1, 2):
+                    for db in ("SQLite", "PostgreSQL"):
+                        root = Path(tmp) / f"{db}{replicas}-{rep}"
+                        url = f"sqlite:///{root / 'db.sqlite3'}" if db == "SQLite" else pg.create_database("bench")
+                        label = f"{db}, {replicas} x {2 // replicas}"
+                        rows.setdefault(label, []).append(run_case(root, label, url, replicas, args.jobs))
         finally:
             pg.stop()
-    print("\n| database, replicas | submit p50 [ms] | submit p99 [ms] | submissions/s | jobs completed/s |")
+    print(f"\nmedians of {args.repeats} rounds (replicas x workers each):")
+    print("| database, replicas x workers | submit p50 [ms] | submit p99 [ms] | submissions/s | jobs completed/s |")
     print("|---|---|---|---|---|")
-    for r in rows:
-        print(f"| {r['case']} | {r['p50_ms']:.1f} | {r['p99_ms']:.1f} | {r['submit_per_s']:.0f} | {r['jobs_per_s']:.1f} |")
+    for label, runs in rows.items():
+        med = {k: statistics.median(r[k] for r in runs) for k in ("p50_ms", "p99_ms", "submit_per_s", "jobs_per_s")}
+        print(f"| {label} | {med['p50_ms']:.1f} | {med['p99_ms']:.0f} | {med['submit_per_s']:.0f} | {med['jobs_per_s']:.1f} |")
 
 
 if __name__ == "__main__":

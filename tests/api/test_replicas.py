@@ -1,7 +1,8 @@
 """Two ``orbitdeck serve`` replicas on one PostgreSQL and one shared results folder: either accepts
 work and runs anyone's; a cancel through one stops a job running under the other; 200 jobs
-round-robin, one replica killed with SIGKILL mid-run: every job ends once, none runs twice (the
-executions are counted by the job kind itself), and the survivor serves results and share links."""
+round-robin, one replica killed with SIGKILL mid-run: every job ends once; counting executions in
+the job kind itself, every job ran exactly once except the few the dead replica held at its death,
+which the survivor ran again exactly once; the survivor serves results and share links."""
 
 from __future__ import annotations
 
@@ -106,13 +107,15 @@ def test_two_replicas_share_the_queue_cancel_across_and_survive_a_kill9(postgres
         assert rerun == in_flight and all(rows[i].attempts == 2 and rows[i].lease_owner == "api-b" for i in rerun)
         runs = _executions(record)
         for i, job_id in enumerate(ids):
-            starts = [pid for event, pid in runs[f"j{i}"] if event == "start"]
-            ends = [pid for event, pid in runs[f"j{i}"] if event == "end"]
-            assert len(starts) == rows[job_id].attempts, (i, runs[f"j{i}"])  # every execution was one claim
-            survivor_ends = [p for p in ends if p not in a_pids] if job_id in rerun else ends
-            assert len(survivor_ends) == 1, (i, runs[f"j{i}"])  # ended once (a run cut by the kill does not count)
-            if job_id in rerun:
-                assert starts[0] in a_pids and starts[1] not in a_pids
+            by = {"a": defaultdict(int), "b": defaultdict(int)}
+            for event, pid in runs[f"j{i}"]:
+                by["a" if pid in a_pids else "b"][event] += 1
+            if job_id in rerun:  # A's run was cut by the kill (it may have started or even computed it)
+                assert by["a"]["start"] <= 1 and by["a"]["end"] <= 1, (i, runs[f"j{i}"])
+                assert by["b"]["start"] == by["b"]["end"] == 1, (i, runs[f"j{i}"])  # the survivor ran it once
+            else:  # every other job: one execution, which ended, under one claim
+                assert by["a"]["start"] + by["b"]["start"] == 1 and by["a"]["end"] + by["b"]["end"] == 1, (
+                    i, runs[f"j{i}"])
     finally:
         a.stop()
         b.stop()

@@ -20,9 +20,11 @@ upgraded by the Alembic migrations in :mod:`orbitdeck.execution.migrations`.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import secrets
+import threading
 import uuid
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
@@ -110,6 +112,27 @@ class SweepRow(Base):
     job_ids_json: Mapped[str] = mapped_column(Text)
 
 
+class _FifoLock:
+    """A lock granted in arrival order (``threading.Lock`` is not fair: a busy thread re-taking it
+    can keep others waiting for seconds)."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._issued = 0
+        self._serving = 0
+
+    def __enter__(self):
+        with self._cond:
+            ticket = self._issued
+            self._issued += 1
+            self._cond.wait_for(lambda: self._serving == ticket)
+
+    def __exit__(self, *exc):
+        with self._cond:
+            self._serving += 1
+            self._cond.notify_all()
+
+
 class QueueFull(RuntimeError):
     """Queuing more jobs would exceed the queue limit (counted and inserted in one transaction)."""
 
@@ -180,6 +203,20 @@ class JobStore:
 
             upgrade(self.engine)
         self._session = sessionmaker(self.engine, expire_on_commit=False)
+        # SQLite has one write lock per file and its busy handler retries by sleeping in growing steps,
+        # so threads of one process contending for it starve each other (p99 of seconds); they take
+        # turns on this lock instead and only other processes ever wait in SQLite's handler.
+        self._write_lock = _FifoLock() if self.dialect == "sqlite" else None
+
+    @contextlib.contextmanager
+    def _write(self):
+        """A write transaction (committed at the end, rolled back on an exception)."""
+        if self._write_lock is None:
+            with self._session.begin() as s:
+                yield s
+            return
+        with self._write_lock, self._session.begin() as s:
+            yield s
 
     @property
     def dialect(self) -> str:
@@ -236,7 +273,7 @@ class JobStore:
             row.result_status = cached.result_status
             row.summary_json = cached.summary_json
             row.cached_from = cached.id
-        with self._session.begin() as s:
+        with self._write() as s:
             if cached is None:
                 self._admit(s, 1, queue_limit)
             s.add(row)
@@ -282,7 +319,7 @@ class JobStore:
         where = [JobRow.id == job_id, JobRow.status.in_(from_status)]
         if owner is not None:
             where.append(JobRow.lease_owner == owner)
-        with self._session.begin() as s:
+        with self._write() as s:
             res = s.execute(update(JobRow).where(*where).values(**values))
             return res.rowcount == 1
 
@@ -320,7 +357,7 @@ class JobStore:
             if s.scalar(oldest) is None:
                 return None
         for _ in range(8):
-            with self._session.begin() as s:
+            with self._write() as s:
                 if self.dialect == "sqlite":
                     s.execute(text("UPDATE jobs SET status = status WHERE 1 = 0"))  # take the write lock now
                 job_id = s.scalar(oldest.with_for_update(skip_locked=True))
@@ -345,7 +382,7 @@ class JobStore:
     def renew(self, owner: str) -> tuple[set[str], set[str]]:
         """The heartbeat: extend every lease ``owner`` holds; returns (ids it holds, those of them
         whose cancel was requested, from any replica)."""
-        with self._session.begin() as s:
+        with self._write() as s:
             s.execute(
                 update(JobRow)
                 .where(JobRow.lease_owner == owner, JobRow.status == "running")
@@ -366,7 +403,7 @@ class JobStore:
         if previous_owner is not None:
             dead = dead | (JobRow.lease_owner == previous_owner)
         running_dead = (JobRow.status == "running") & dead
-        with self._session.begin() as s:
+        with self._write() as s:
             s.execute(
                 update(JobRow)
                 .where(running_dead, JobRow.cancel_requested.is_(True))
@@ -398,7 +435,7 @@ class JobStore:
     def set_progress(self, job_id: str, fraction: float, message: str) -> bool:
         """Record progress; returns True if a cancel was requested meanwhile."""
         fraction = min(max(float(fraction), 0.0), 1.0)
-        with self._session.begin() as s:
+        with self._write() as s:
             s.execute(
                 update(JobRow)
                 .where(JobRow.id == job_id, JobRow.status == "running")
@@ -467,7 +504,7 @@ class JobStore:
     # ---- share links -------------------------------------------------------------------------
     def create_share(self, job_id: str) -> str:
         token = secrets.token_urlsafe(24)
-        with self._session.begin() as s:
+        with self._write() as s:
             s.add(ShareRow(token_sha256=_token_digest(token), job_id=job_id, created_at=_now()))
         return token
 
@@ -490,7 +527,7 @@ class JobStore:
         sweep_id = new_job_id()
         now = _now()
         ids = []
-        with self._session.begin() as s:
+        with self._write() as s:
             self._admit(s, len(child_specs), queue_limit)
             for spec, spec_hash in child_specs:
                 row = _queued_row(spec, spec_hash, now, sweep_id)
