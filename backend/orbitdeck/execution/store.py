@@ -240,13 +240,16 @@ class JobStore:
             s.execute(select(JobRow.id).where(JobRow.status.in_(ACTIVE)).with_for_update())
 
     def _admit(self, s, n: int, queue_limit: int | None) -> None:
+        """Called after the ``n`` new rows are flushed (so the lock is held only for count and commit):
+        the active count includes them. Over the limit raises :class:`QueueFull` (rolled back)."""
         if queue_limit is None:
             return
+        s.flush()
         self._lock_queue(s)
         active = s.scalar(select(func.count()).select_from(JobRow).where(JobRow.status.in_(ACTIVE))) or 0
-        if active + n > queue_limit:
+        if active > queue_limit:
             raise QueueFull(
-                f"the queue is full: {active} jobs queued or running, {n} more would exceed the limit of "
+                f"the queue is full: {active - n} jobs queued or running, {n} more would exceed the limit of "
                 f"{queue_limit}; retry later"
             )
 
@@ -274,9 +277,9 @@ class JobStore:
             row.summary_json = cached.summary_json
             row.cached_from = cached.id
         with self._write() as s:
+            s.add(row)
             if cached is None:
                 self._admit(s, 1, queue_limit)
-            s.add(row)
         return job_view(row)
 
     def find_cached(self, spec_hash: str) -> JobRow | None:
@@ -528,7 +531,6 @@ class JobStore:
         now = _now()
         ids = []
         with self._write() as s:
-            self._admit(s, len(child_specs), queue_limit)
             for spec, spec_hash in child_specs:
                 row = _queued_row(spec, spec_hash, now, sweep_id)
                 ids.append(row.id)
@@ -542,6 +544,7 @@ class JobStore:
                     job_ids_json=json.dumps(ids),
                 )
             )
+            self._admit(s, len(child_specs), queue_limit)
         return {"id": sweep_id, "job_ids": ids}
 
     def get_sweep(self, sweep_id: str) -> dict | None:
