@@ -35,6 +35,8 @@ class ResultGone(LookupError):
     """A succeeded job whose result files are no longer on disk (deleted, or another machine's disk)."""
 
 
+PARTIAL_WRITE_AGE_S = 600.0  # a result write takes seconds; an older temporary folder is a dead writer's
+
 GONE_MESSAGE = (
     "the result of this job is no longer on the server (its result files were deleted); the job's spec "
     "is still available (export/spec): submit it again to recompute the result"
@@ -61,8 +63,18 @@ class JobService:
         self.code_version = code_version()
 
     def start(self) -> None:
-        self.results.remove_partial_writes()
-        self.executor.start(self.store.recover())
+        """Re-queue the jobs of dead replicas (expired leases; this replica's own from before a
+        restart), remove partial result writes no live replica can own, and start the executor,
+        which claims queued jobs from the store."""
+        queued = self.store.recover(getattr(self.executor, "owner", None))
+        self.results.remove_partial_writes(self._still_writing)
+        self.executor.start(queued)
+
+    def _still_writing(self, job_id: str, age_s: float) -> bool:
+        """A partial write may still be in progress only for a job running (under another
+        replica's live lease) and only for a while: a write takes seconds."""
+        row = self.store.row(job_id)
+        return row is not None and row.status == "running" and age_s < PARTIAL_WRITE_AGE_S
 
     def stop(self) -> None:
         self.executor.stop()

@@ -1,22 +1,32 @@
-"""The durable job store: SQLAlchemy 2 tables for jobs, share links and sweeps.
+"""The durable job store: SQLAlchemy 2 tables for jobs, share links and sweeps, on SQLite or PostgreSQL.
 
-A status change is committed to the database before anyone can read it, and a job is only
-marked ``succeeded`` after its result files are on disk (see :mod:`orbitdeck.jobs.results`),
-so a crash at any moment leaves either the old state or the new one. Every transition is a
-conditional ``UPDATE ... WHERE status = ...``, so two threads (or two API replicas on one
-PostgreSQL) can never both start or both finish the same job.
+The database is the queue. A status change is committed before anyone can read it, and a job is
+only marked ``succeeded`` after its result files are on disk (see :mod:`orbitdeck.jobs.results`),
+so a crash at any moment leaves either the old state or the new one.
+
+Claiming is safe with many claimers (threads, processes, API replicas): :meth:`JobStore.claim_next`
+picks the oldest queued row with ``SELECT … FOR UPDATE SKIP LOCKED`` on PostgreSQL (under SQLite's
+single write lock there) and moves it to ``running`` with a conditional ``UPDATE … WHERE status =
+'queued'``, writing a lease: the claiming replica (``lease_owner``) and an expiry that the replica's
+heartbeat (:meth:`renew`) pushes forward. Every finish is conditional on the lease owner, so a replica
+that lost its lease cannot overwrite the job. :meth:`reclaim_expired` re-queues only jobs whose lease
+has expired (their replica died), never a live replica's jobs. Lease expiries are compared on the
+replicas' UTC clocks: keep them synchronized (NTP) well within the lease length.
 
 Job ids are ``uuid4`` hex (122 random bits, not sequential); share tokens are
-``secrets.token_urlsafe(24)`` (192 bits) and only their SHA-256 is stored.
+``secrets.token_urlsafe(24)`` (192 bits) and only their SHA-256 is stored. The schema is made and
+upgraded by the Alembic migrations in :mod:`orbitdeck.execution.migrations`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import secrets
+import threading
 import uuid
-from datetime import datetime, timezone
+from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -42,6 +52,7 @@ ACTIVE = ("queued", "running")
 FINISHED = ("succeeded", "failed", "cancelled")
 STATUSES = ACTIVE + FINISHED
 MAX_ATTEMPTS = 3  # a job whose run was interrupted by a service stop this often is given up
+DEFAULT_LEASE_S = 30.0  # a claim not renewed for this long is taken to belong to a dead replica
 
 
 def _now() -> datetime:
@@ -79,6 +90,8 @@ class JobRow(Base):
     cancel_requested: Mapped[bool] = mapped_column(Boolean, default=False)
     cached_from: Mapped[str | None] = mapped_column(String(32), nullable=True)
     sweep_id: Mapped[str | None] = mapped_column(String(32), nullable=True, index=True)
+    lease_owner: Mapped[str | None] = mapped_column(String(120), nullable=True, index=True)
+    lease_expires_at: Mapped[datetime | None] = mapped_column(DateTime, nullable=True)
 
 
 class ShareRow(Base):
@@ -97,6 +110,27 @@ class SweepRow(Base):
     definition_json: Mapped[str] = mapped_column(Text)
     parameters_json: Mapped[str] = mapped_column(Text)
     job_ids_json: Mapped[str] = mapped_column(Text)
+
+
+class _FifoLock:
+    """A lock granted in arrival order (``threading.Lock`` is not fair: a busy thread re-taking it
+    can keep others waiting for seconds)."""
+
+    def __init__(self):
+        self._cond = threading.Condition()
+        self._issued = 0
+        self._serving = 0
+
+    def __enter__(self):
+        with self._cond:
+            ticket = self._issued
+            self._issued += 1
+            self._cond.wait_for(lambda: self._serving == ticket)
+
+    def __exit__(self, *exc):
+        with self._cond:
+            self._serving += 1
+            self._cond.notify_all()
 
 
 class QueueFull(RuntimeError):
@@ -155,15 +189,41 @@ def job_view(row: JobRow) -> dict[str, Any]:
 class JobStore:
     """All database access of the service. Thread-safe: each call opens its own session."""
 
-    def __init__(self, database_url: str):
+    def __init__(self, database_url: str, lease_s: float = DEFAULT_LEASE_S, migrate: bool = True):
+        database_url = engine_url(database_url)
+        self.lease_s = float(lease_s)
         if database_url.startswith("sqlite:///"):
             Path(database_url.removeprefix("sqlite:///")).expanduser().parent.mkdir(parents=True, exist_ok=True)
             self.engine = create_engine(database_url, connect_args={"timeout": 30, "check_same_thread": False})
             event.listen(self.engine, "connect", _sqlite_pragmas)
         else:
-            self.engine = create_engine(database_url, pool_pre_ping=True)
-        Base.metadata.create_all(self.engine)
+            self.engine = create_engine(database_url, pool_pre_ping=True, pool_size=10, max_overflow=20)
+        if migrate:
+            from orbitdeck.execution.migrations import upgrade
+
+            upgrade(self.engine)
         self._session = sessionmaker(self.engine, expire_on_commit=False)
+        # SQLite has one write lock per file and its busy handler retries by sleeping in growing steps,
+        # so threads of one process contending for it starve each other (p99 of seconds); they take
+        # turns on this lock instead and only other processes ever wait in SQLite's handler.
+        self._write_lock = _FifoLock() if self.dialect == "sqlite" else None
+
+    @contextlib.contextmanager
+    def _write(self):
+        """A write transaction (committed at the end, rolled back on an exception)."""
+        if self._write_lock is None:
+            with self._session.begin() as s:
+                yield s
+            return
+        with self._write_lock, self._session.begin() as s:
+            yield s
+
+    @property
+    def dialect(self) -> str:
+        return self.engine.dialect.name
+
+    def close(self) -> None:
+        self.engine.dispose()
 
     # ---- jobs -------------------------------------------------------------------------------
     def _lock_queue(self, s) -> None:
@@ -180,13 +240,16 @@ class JobStore:
             s.execute(select(JobRow.id).where(JobRow.status.in_(ACTIVE)).with_for_update())
 
     def _admit(self, s, n: int, queue_limit: int | None) -> None:
+        """Called after the ``n`` new rows are flushed (so the lock is held only for count and commit):
+        the active count includes them. Over the limit raises :class:`QueueFull` (rolled back)."""
         if queue_limit is None:
             return
+        s.flush()
         self._lock_queue(s)
         active = s.scalar(select(func.count()).select_from(JobRow).where(JobRow.status.in_(ACTIVE))) or 0
-        if active + n > queue_limit:
+        if active > queue_limit:
             raise QueueFull(
-                f"the queue is full: {active} jobs queued or running, {n} more would exceed the limit of "
+                f"the queue is full: {active - n} jobs queued or running, {n} more would exceed the limit of "
                 f"{queue_limit}; retry later"
             )
 
@@ -213,10 +276,10 @@ class JobStore:
             row.result_status = cached.result_status
             row.summary_json = cached.summary_json
             row.cached_from = cached.id
-        with self._session.begin() as s:
+        with self._write() as s:
+            s.add(row)
             if cached is None:
                 self._admit(s, 1, queue_limit)
-            s.add(row)
         return job_view(row)
 
     def find_cached(self, spec_hash: str) -> JobRow | None:
@@ -253,13 +316,24 @@ class JobStore:
         with self._session() as s:
             return s.scalar(select(func.count()).select_from(JobRow).where(JobRow.status.in_(ACTIVE))) or 0
 
-    def _transition(self, job_id: str, from_status: tuple[str, ...], **values) -> bool:
-        with self._session.begin() as s:
-            res = s.execute(update(JobRow).where(JobRow.id == job_id, JobRow.status.in_(from_status)).values(**values))
+    def _transition(self, job_id: str, from_status: tuple[str, ...], owner: str | None = None, **values) -> bool:
+        """Conditional update: only from ``from_status``, and (``owner`` given) only while that
+        replica holds the job's lease."""
+        where = [JobRow.id == job_id, JobRow.status.in_(from_status)]
+        if owner is not None:
+            where.append(JobRow.lease_owner == owner)
+        with self._write() as s:
+            res = s.execute(update(JobRow).where(*where).values(**values))
             return res.rowcount == 1
 
-    def claim(self, job_id: str) -> dict | None:
-        """queued -> running; returns the spec, or None if the job is not queued any more."""
+    def _lease_values(self, owner: str | None) -> dict:
+        if owner is None:
+            return {}
+        return {"lease_owner": owner, "lease_expires_at": _now() + timedelta(seconds=self.lease_s)}
+
+    def claim(self, job_id: str, owner: str | None = None) -> dict | None:
+        """queued -> running (leased to ``owner`` if given); returns the spec, or None if the job is
+        not queued any more."""
         ok = self._transition(
             job_id,
             ("queued",),
@@ -268,16 +342,103 @@ class JobStore:
             progress=0.0,
             message="started",
             attempts=JobRow.attempts + 1,
+            **self._lease_values(owner),
         )
         if not ok:
             return None
         row = self.row(job_id)
         return json.loads(row.spec_json) if row else None
 
+    def claim_next(self, owner: str) -> tuple[str, dict] | None:
+        """Take the oldest queued job for ``owner``: (job id, spec), or None when none is queued.
+
+        PostgreSQL: ``SELECT … FOR UPDATE SKIP LOCKED`` so concurrent claimers take different rows
+        without waiting; SQLite: inside its single write lock. Both then run the conditional
+        ``UPDATE … WHERE status = 'queued'``, so a row is claimed by exactly one caller."""
+        oldest = select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id).limit(1)
+        with self._session() as s:  # cheap read first: idle polling takes no lock
+            if s.scalar(oldest) is None:
+                return None
+        for _ in range(8):
+            with self._write() as s:
+                if self.dialect == "sqlite":
+                    s.execute(text("UPDATE jobs SET status = status WHERE 1 = 0"))  # take the write lock now
+                job_id = s.scalar(oldest.with_for_update(skip_locked=True))
+                if job_id is None:
+                    return None
+                res = s.execute(
+                    update(JobRow)
+                    .where(JobRow.id == job_id, JobRow.status == "queued")
+                    .values(
+                        status="running",
+                        started_at=_now(),
+                        progress=0.0,
+                        message="started",
+                        attempts=JobRow.attempts + 1,
+                        **self._lease_values(owner),
+                    )
+                )
+                if res.rowcount == 1:
+                    return job_id, json.loads(s.scalar(select(JobRow.spec_json).where(JobRow.id == job_id)))
+        return None
+
+    def renew(self, owner: str) -> tuple[set[str], set[str]]:
+        """The heartbeat: extend every lease ``owner`` holds; returns (ids it holds, those of them
+        whose cancel was requested, from any replica)."""
+        with self._write() as s:
+            s.execute(
+                update(JobRow)
+                .where(JobRow.lease_owner == owner, JobRow.status == "running")
+                .values(lease_expires_at=_now() + timedelta(seconds=self.lease_s))
+            )
+            rows = s.execute(
+                select(JobRow.id, JobRow.cancel_requested).where(JobRow.lease_owner == owner, JobRow.status == "running")
+            ).all()
+        return {r.id for r in rows}, {r.id for r in rows if r.cancel_requested}
+
+    def reclaim_expired(self, previous_owner: str | None = None) -> list[str]:
+        """Jobs ``running`` under an expired lease (their replica stopped renewing it), or under
+        ``previous_owner`` (this replica's own id from before a restart), go back to the queue;
+        cancelled if a cancel was requested, failed after ``MAX_ATTEMPTS`` interrupted runs.
+        A live replica's jobs are never touched. Returns the re-queued ids."""
+        now = _now()
+        dead = (JobRow.lease_expires_at.is_(None)) | (JobRow.lease_expires_at < now)
+        if previous_owner is not None:
+            dead = dead | (JobRow.lease_owner == previous_owner)
+        running_dead = (JobRow.status == "running") & dead
+        with self._write() as s:
+            s.execute(
+                update(JobRow)
+                .where(running_dead, JobRow.cancel_requested.is_(True))
+                .values(status="cancelled", message="cancelled (the replica running it stopped)", finished_at=now,
+                        lease_expires_at=None)
+            )
+            s.execute(
+                update(JobRow)
+                .where(running_dead, JobRow.attempts >= MAX_ATTEMPTS)
+                .values(
+                    status="failed",
+                    message="failed",
+                    finished_at=now,
+                    lease_expires_at=None,
+                    error_msg=f"the service stopped during each of {MAX_ATTEMPTS} runs of this job; given up",
+                    error_diagnostic="interrupted by service restarts",
+                )
+            )
+            ids = list(s.scalars(select(JobRow.id).where(running_dead).with_for_update(skip_locked=True)))
+            if ids:
+                s.execute(
+                    update(JobRow)
+                    .where(JobRow.id.in_(ids), running_dead)
+                    .values(status="queued", progress=0.0, message="re-queued: the replica running it stopped",
+                            lease_owner=None, lease_expires_at=None)
+                )
+        return ids
+
     def set_progress(self, job_id: str, fraction: float, message: str) -> bool:
         """Record progress; returns True if a cancel was requested meanwhile."""
         fraction = min(max(float(fraction), 0.0), 1.0)
-        with self._session.begin() as s:
+        with self._write() as s:
             s.execute(
                 update(JobRow)
                 .where(JobRow.id == job_id, JobRow.status == "running")
@@ -285,10 +446,14 @@ class JobStore:
             )
             return bool(s.scalar(select(JobRow.cancel_requested).where(JobRow.id == job_id)))
 
-    def finish_succeeded(self, job_id: str, result_key: str, result_status: str, summary: dict) -> bool:
+    def finish_succeeded(
+        self, job_id: str, result_key: str, result_status: str, summary: dict, owner: str | None = None
+    ) -> bool:
         return self._transition(
             job_id,
             ("running",),
+            owner,
+            lease_expires_at=None,
             status="succeeded",
             progress=1.0,
             message="done",
@@ -298,12 +463,14 @@ class JobStore:
             summary_json=json.dumps(summary),
         )
 
-    def finish_failed(self, job_id: str, msg: str, diagnostic: str = "") -> bool:
+    def finish_failed(self, job_id: str, msg: str, diagnostic: str = "", owner: str | None = None) -> bool:
         """Fail a job. Both texts are shown to users (also on shared pages), so they are cut to
         plain one-line messages without tracebacks or server paths; details belong in the log."""
         return self._transition(
             job_id,
-            ACTIVE,
+            ("running",) if owner is not None else ACTIVE,
+            owner,
+            lease_expires_at=None,
             status="failed",
             message="failed",
             finished_at=_now(),
@@ -311,8 +478,11 @@ class JobStore:
             error_diagnostic=public_message(diagnostic, 4000),
         )
 
-    def finish_cancelled(self, job_id: str, message: str = "cancelled") -> bool:
-        return self._transition(job_id, ACTIVE, status="cancelled", message=message, finished_at=_now())
+    def finish_cancelled(self, job_id: str, message: str = "cancelled", owner: str | None = None) -> bool:
+        return self._transition(
+            job_id, ("running",) if owner is not None else ACTIVE, owner,
+            lease_expires_at=None, status="cancelled", message=message, finished_at=_now(),
+        )
 
     def request_cancel(self, job_id: str) -> str | None:
         """Cancel a queued job at once; flag a running one for its executor. Returns the new status."""
@@ -324,31 +494,11 @@ class JobStore:
         row = self.row(job_id)
         return None if row is None else row.status
 
-    def recover(self) -> list[str]:
-        """After a restart: jobs left ``running`` go back to the queue (or fail after
-        ``MAX_ATTEMPTS`` interrupted runs); returns every queued id, oldest first."""
-        with self._session.begin() as s:
-            s.execute(
-                update(JobRow)
-                .where(JobRow.status == "running", JobRow.cancel_requested.is_(True))
-                .values(status="cancelled", message="cancelled (service restarted)", finished_at=_now())
-            )
-            s.execute(
-                update(JobRow)
-                .where(JobRow.status == "running", JobRow.attempts >= MAX_ATTEMPTS)
-                .values(
-                    status="failed",
-                    message="failed",
-                    finished_at=_now(),
-                    error_msg=f"the service stopped during each of {MAX_ATTEMPTS} runs of this job; given up",
-                    error_diagnostic="interrupted by service restarts",
-                )
-            )
-            s.execute(
-                update(JobRow)
-                .where(JobRow.status == "running")
-                .values(status="queued", progress=0.0, message="re-queued after a service restart")
-            )
+    def recover(self, owner: str | None = None) -> list[str]:
+        """At start-up: re-queue the jobs of dead replicas (expired leases, or ``owner``'s own from
+        before a restart; see :meth:`reclaim_expired`); returns every queued id, oldest first.
+        Jobs a live replica is running keep running there."""
+        self.reclaim_expired(previous_owner=owner)
         with self._session() as s:
             return list(
                 s.scalars(select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id))
@@ -357,7 +507,7 @@ class JobStore:
     # ---- share links -------------------------------------------------------------------------
     def create_share(self, job_id: str) -> str:
         token = secrets.token_urlsafe(24)
-        with self._session.begin() as s:
+        with self._write() as s:
             s.add(ShareRow(token_sha256=_token_digest(token), job_id=job_id, created_at=_now()))
         return token
 
@@ -380,8 +530,7 @@ class JobStore:
         sweep_id = new_job_id()
         now = _now()
         ids = []
-        with self._session.begin() as s:
-            self._admit(s, len(child_specs), queue_limit)
+        with self._write() as s:
             for spec, spec_hash in child_specs:
                 row = _queued_row(spec, spec_hash, now, sweep_id)
                 ids.append(row.id)
@@ -395,6 +544,7 @@ class JobStore:
                     job_ids_json=json.dumps(ids),
                 )
             )
+            self._admit(s, len(child_specs), queue_limit)
         return {"id": sweep_id, "job_ids": ids}
 
     def get_sweep(self, sweep_id: str) -> dict | None:
@@ -414,6 +564,15 @@ class JobStore:
             "job_ids": ids,
             "jobs": [jobs[i] for i in ids if i in jobs],
         }
+
+
+def engine_url(database_url: str) -> str:
+    """A PostgreSQL URL without a driver (``postgresql://``, ``postgres://``) means psycopg 3, the
+    pinned driver (SQLAlchemy's default would be psycopg2, which is not installed)."""
+    for prefix in ("postgresql://", "postgres://"):
+        if database_url.startswith(prefix):
+            return "postgresql+psycopg://" + database_url.removeprefix(prefix)
+    return database_url
 
 
 def _sqlite_pragmas(dbapi_connection, _record) -> None:

@@ -18,10 +18,11 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import time
 import unicodedata
 import uuid
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 import numpy as np
 import orjson
@@ -125,10 +126,18 @@ class ResultFiles:
         self.root = Path(root)
         self.root.mkdir(parents=True, exist_ok=True)
 
-    def remove_partial_writes(self) -> int:
-        """Delete temporary folders left by writers killed mid-write (call before workers start)."""
+    def remove_partial_writes(self, still_writing: Callable[[str, float], bool] | None = None) -> int:
+        """Delete temporary folders left by writers killed mid-write (call before workers start).
+        ``still_writing(key, age_s)`` keeps those a live writer may still own (other API replicas
+        share the results volume)."""
         count = 0
         for tmp in self.root.glob("*/.*.tmp-*"):
+            try:
+                age_s = time.time() - tmp.stat().st_mtime
+            except FileNotFoundError:
+                continue
+            if still_writing is not None and still_writing(tmp.name[1:].split(".tmp-")[0], age_s):
+                continue
             shutil.rmtree(tmp, ignore_errors=True)
             count += 1
         return count
