@@ -304,6 +304,9 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         ys.append(y_seg)
         us.append(u_seg)
         ms.append(m_seg)
+        emit = getattr(progress, "partial", None)  # live histories (jobs/partials.py), when recorded
+        if emit is not None and len(t_seg):
+            emit(t_seg, y_seg, u_seg, m_seg)
         arc_dv = float(y_end[12])
         # dense thrust of the arc: F = m(t) |u(t)|
         u_d, phi_d = law_with_power(yd[:, 9:12], cp, yd[:, 12], td, yd[:, :3], m) if len(yd) else \

@@ -37,6 +37,7 @@ from orbitdeck.execution.worker_common import (
     job_error_reply,
     stall_failure,
 )
+from orbitdeck.jobs.partials import PartialRecorder
 from orbitdeck.jobs.results import ResultFiles
 
 log = logging.getLogger("orbitdeck.executors")
@@ -98,13 +99,16 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
         if msg[0] != "run":
             continue  # a late cancel for a job that already ended
         _, job_id, spec = msg
+        live = PartialRecorder(_PipeProgress(conn, job_id), results_dir, job_id)  # live histories for the page
         try:
-            result = run_job(spec, _PipeProgress(conn, job_id))
+            live.phase("loading kernels")
+            result = run_job(spec, live)
             failure = integrator_failure(result)
             if failure is not None:
                 reply = ("error", *failure)
             else:
                 summary = summarize_result(result)
+                live.phase("writing result")
                 files.write(job_id, result)
                 reply = ("done", str(result.get("status", "")), summary)
         except JobCancelled:
@@ -113,6 +117,7 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
             reply = ("error", f"invalid spec: {exc}", "")
         except Exception as exc:  # the job's own failure: reported, the worker lives on
             reply = job_error_reply(job_id, exc)
+        live.close()
         try:
             conn.send(reply)
         except (EOFError, OSError):

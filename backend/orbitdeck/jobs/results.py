@@ -89,11 +89,46 @@ def series_paths(result: dict) -> Iterator[tuple[tuple[str, ...], list]]:
                     yield (k, k2), v2
 
 
-def keep_indices(n: int, max_points: int) -> np.ndarray:
-    """Evenly spread sample indices, first and last kept; all of them if n <= max_points."""
+def _stride_indices(n: int, count: int) -> np.ndarray:
+    return np.unique(np.round(np.linspace(0.0, n - 1.0, max(2, count))).astype(np.int64))
+
+
+def envelope_indices(columns, buckets: int) -> np.ndarray:
+    """Per-bucket extrema: in each of ``buckets`` equal runs of rows, the rows holding the smallest
+    and the largest value of every column (NaN ignored). ``columns`` may be a memory map: it is
+    read one bucket at a time."""
+    n = columns.shape[0]
+    edges = np.linspace(0, n, buckets + 1).round().astype(np.int64)
+    out = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        if b <= a:
+            continue
+        block = np.asarray(columns[a:b], dtype=np.float64).reshape(b - a, -1)
+        finite = np.isfinite(block)
+        out.append(a + np.argmin(np.where(finite, block, np.inf), axis=0))
+        out.append(a + np.argmax(np.where(finite, block, -np.inf), axis=0))
+    return np.unique(np.concatenate(out)) if out else np.empty(0, dtype=np.int64)
+
+
+def keep_indices(n: int, max_points: int, columns=None) -> np.ndarray:
+    """At most ``max_points`` sample indices, first and last kept; all of them if n <= max_points.
+
+    Without ``columns``: evenly spread. With ``columns`` (the series, one row per sample): half the
+    budget evenly spread, the other half the per-bucket minimum and maximum of every column
+    (:func:`envelope_indices`), so a long history keeps its peaks (the largest |z| of a year-long
+    formation, a thrust spike between samples) instead of whatever a stride happens to hit."""
     if n <= max_points:
         return np.arange(n)
-    return np.unique(np.round(np.linspace(0.0, n - 1.0, max_points)).astype(np.int64))
+    width = 0 if columns is None else int(np.prod(columns.shape[1:]))
+    if width == 0 or max_points < 8:
+        return _stride_indices(n, max_points)
+    extrema_budget = max_points // 2
+    buckets = extrema_budget // (2 * width)
+    if buckets < 1:  # more columns than the budget can give two rows each: the global extrema of the first ones
+        extrema = envelope_indices(columns, 1)[:extrema_budget]
+    else:
+        extrema = envelope_indices(columns, buckets)
+    return np.union1d(_stride_indices(n, max_points - len(extrema)), extrema)[:max_points]
 
 
 def downsample(result: dict, max_points: int) -> dict:
@@ -101,7 +136,16 @@ def downsample(result: dict, max_points: int) -> dict:
     t = result.get("t_s")
     if not isinstance(t, list):
         return result
-    idx = keep_indices(len(t), max_points).tolist()
+    numeric = []
+    for _path, values in series_paths(result):
+        try:
+            arr = np.asarray(values, dtype=np.float64)
+        except (TypeError, ValueError):
+            continue
+        if arr.ndim:
+            numeric.append(arr.reshape(arr.shape[0], -1))
+    columns = np.hstack(numeric) if numeric else None
+    idx = keep_indices(len(t), max_points, columns).tolist()
     out = dict(result)
     for path, values in list(series_paths(result)):
         picked = [values[i] for i in idx]
@@ -207,8 +251,8 @@ class ResultFiles:
         folder = self.folder(key)
         meta = orjson.loads((folder / "meta.json").read_bytes())
         layout = orjson.loads((folder / "series.json").read_bytes())
-        idx = keep_indices(layout["n"], max_points)
         matrix = np.load(folder / "series.npy", mmap_mode="r")
+        idx = self._kept_rows(folder, layout["n"], max_points, matrix)
         rows = np.asarray(matrix[idx]) if matrix.shape[1] else matrix
         for col in layout["columns"]:
             width = int(np.prod(col["shape"])) if col["shape"] else 1
@@ -228,6 +272,26 @@ class ResultFiles:
                     if isinstance(v2, list) and len(v2) == n and n > len(idx):
                         v[k2] = [v2[i] for i in idx]
         return dumps(meta)
+
+    @staticmethod
+    def _kept_rows(folder: Path, n: int, max_points: int, matrix) -> np.ndarray:
+        """keep_indices with the series' extrema, computed once per (result, max_points) and kept
+        next to the result (the envelope reads every row; a plot fetch then reads only the kept ones)."""
+        if n <= max_points:
+            return np.arange(n)
+        cache = folder / f"kept-{max_points}.npy"
+        try:
+            return np.load(cache)
+        except (FileNotFoundError, ValueError, OSError):
+            pass
+        idx = keep_indices(n, max_points, matrix if matrix.shape[1] else None)
+        tmp = folder / f".kept-{max_points}.{uuid.uuid4().hex[:8]}.npy"
+        try:
+            np.save(tmp, idx)
+            os.replace(tmp, cache)
+        except OSError:  # a read-only results folder: computed again next time
+            tmp.unlink(missing_ok=True)
+        return idx
 
     def cached_file(self, key: str, name: str) -> Path:
         """Path for a derived file kept next to the result (e.g. the viser scene)."""

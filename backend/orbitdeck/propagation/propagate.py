@@ -80,6 +80,7 @@ def propagate(
         t1 = bounds[c + 1]
         sel_end = np.searchsorted(t_out, t1, side="right")
         chunk_out = t_out[out_start:sel_end]
+        first_piece = len(ts)
         while True:
             r = itg.dop853_h(rhs, lunar_events, m, t, y, t1, chunk_out, rtol, atol, h_max, n_ev, term, direc,
                              max_steps, h)
@@ -103,6 +104,9 @@ def propagate(
         if code != itg.STATUS_DONE:
             status = STATUS_TEXT.get(code, f"stopped (status {code})")
             break
+        emit = getattr(progress, "partial", None)  # live histories (jobs/partials.py), when recorded
+        if emit is not None and len(ts) > first_piece:
+            emit(np.concatenate(ts[first_piece:]), np.concatenate(ys[first_piece:]))
         if progress is not None:
             progress((t - t0) / (t_end - t0) if t_end > t0 else 1.0, f"t = {t / 86400.0:.3f} d")
     n = y.size

@@ -163,6 +163,31 @@ def cancel_job(job_id: str, service: JobService = Depends(get_service)):
     return service.cancel(job_id)
 
 
+@router.get(
+    "/{job_id}/partial",
+    responses=ERRORS_404,
+    summary="A running job's histories so far (chunks from ?since=k), its phase and ETA",
+)
+def job_partial(
+    job_id: str,
+    since: int = Query(0, ge=0, le=10_000_000, description="first chunk wanted (the previous answer's next)"),
+    service: JobService = Depends(get_service),
+):
+    """``{status, progress, next, chunks, histories, phase, text, eta_s, computing_s}``: ``histories``
+    holds the samples of chunks ``since`` … ``next - 1`` in the result's keys and units (``t_s``,
+    ``elements``, ``thrust_N``, …), or null; poll again with ``since=next`` until the status is final,
+    then fetch the result."""
+    from orbitdeck.jobs import partials
+
+    job = service.status(job_id)
+    live = partials.read_partial(service.results.root, job_id, since) if job["status"] == "running" else \
+        {"next": since, "chunks": 0, "phase": None, "phases": [], "histories": None}
+    report = partials.progress_report(live, job["status"], float(job.get("progress") or 0.0), job.get("message") or "")
+    body = {"status": job["status"], "progress": job.get("progress"), "message": job.get("message"),
+            **{k: live[k] for k in ("next", "chunks", "histories")}, **report}
+    return Response(orjson.dumps(body), media_type="application/json")
+
+
 def _sse(event: str, data: dict) -> bytes:
     return b"event: " + event.encode() + b"\ndata: " + orjson.dumps(data) + b"\n\n"
 

@@ -6,6 +6,7 @@ km/s² here, once; the result gets the propagate keys plus the control outputs, 
 
 from __future__ import annotations
 
+from functools import partial
 from math import radians, sqrt
 
 import numpy as np
@@ -14,6 +15,7 @@ from orbitdeck.control import cost as C
 from orbitdeck.control.feasibility import sun_synchronous_floors, verdict
 from orbitdeck.control.simulation import ControlSettings, Vehicle, simulate
 from orbitdeck.control.scheduler import ScheduleSettings
+from orbitdeck.jobs import partials
 from orbitdeck.jobs.kinds.propagate import force_model_for, initial_rotating_state, output_times, trajectory_result
 from orbitdeck.physics.constants import SECONDS_PER_DAY, STANDARD_GRAVITY_M_S2
 from orbitdeck.physics.elements import cartesian_to_elements
@@ -138,6 +140,10 @@ def run(spec, progress) -> dict:
     t_out = output_times(spec)
     t_end = float(t_out[-1])
     settings = control_settings(spec, fm, x0)
+    cp = settings.cp
+    progress = partials.converting(progress, partial(
+        partials.control_histories, fm, t_end, float(np.degrees(cp[C.CP_OMEGA0])), float(np.degrees(cp[C.CP_SSRATE])),
+        spec.controller.target_inclination_deg))
     sim = simulate(fm, settings, x0, t_out, t_end, progress)
     c = spec.controller
     traj = Trajectory(t=sim.t, y=sim.y[:, :6], status=sim.status, t_final=sim.t_final, y_final=sim.x_final,
@@ -145,7 +151,6 @@ def run(spec, progress) -> dict:
                       rhs_evaluations=sum(a.solution.rhs_evaluations for a in sim.arcs), wall_s=sim.wall_s)
     result = trajectory_result(spec, fm, traj)
     result["status"] = sim.status
-    cp = settings.cp
     u = sim.u   # each arc's own law (A: bang-bang if set, B: quadratic; all saturated at F_max/m(t))
     thrust = np.linalg.norm(u, axis=1) * 1000.0 * sim.mass_kg
     v_in_rot = sim.y[:, 3:6] + np.cross([0.0, 0.0, fm.omega], sim.y[:, :3])  # inertial velocity, rotating axes

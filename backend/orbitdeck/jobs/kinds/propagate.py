@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from orbitdeck.jobs import partials
 from orbitdeck.physics import shadow
 from orbitdeck.physics.constants import MOON_RADIUS_KM, SECONDS_PER_DAY
 from orbitdeck.physics.dynamics import ForceModel, build_force_model
@@ -151,6 +152,7 @@ def run(spec, progress) -> dict:
     fm = force_model_for(spec)
     y0 = initial_rotating_state(spec, fm)
     t_out = output_times(spec)
+    progress = partials.converting(progress, partials.lunar_converter(fm, float(t_out[-1])))
     if spec.integrator.method == "adams":
         from orbitdeck.propagation.adams import propagate_adams
 
