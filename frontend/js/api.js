@@ -16,8 +16,8 @@ export class ApiError extends Error {
   }
 }
 
-async function request(method, url, body) {
-  const init = { method, headers: { Accept: "application/json" } };
+async function request(method, url, body, headers = {}) {
+  const init = { method, headers: { Accept: "application/json", ...headers } };
   if (body !== undefined) {
     init.headers["Content-Type"] = "application/json";
     init.body = JSON.stringify(body);
@@ -43,7 +43,9 @@ export const api = {
   presets: () => request("GET", "/api/presets"),
   schema: () => request("GET", "/api/schema"),
   thrusters: () => request("GET", "/api/thrusters"),
-  submit: (spec) => request("POST", "/api/jobs", spec),
+  /** ``key``: an Idempotency-Key; sending the same spec again with it returns the first job. */
+  submit: (spec, key) => request("POST", "/api/jobs", spec, key ? { "Idempotency-Key": key } : {}),
+  partial: (id, since) => request("GET", `/api/jobs/${encodeURIComponent(id)}/partial?since=${since}`),
   validate: (spec) => request("POST", "/api/jobs/validate", spec),
   job: (id) => request("GET", `/api/jobs/${encodeURIComponent(id)}`),
   jobs: (ids) => ids.length ? request("GET", `/api/jobs?ids=${ids.map(encodeURIComponent).join(",")}`) : Promise.resolve([]),

@@ -199,7 +199,12 @@ async function run() {
   $("run-button").textContent = "Submitting…";
   setMessage("Submitting…");
   try {
-    const accepted = await api.submit(spec);
+    // one Idempotency-Key per press of Run: a retry after a lost answer returns the job the first request made
+    const idemKey = crypto.randomUUID ? crypto.randomUUID() : `${Date.now()}-${Math.random().toString(36).slice(2)}`;
+    const accepted = await api.submit(spec, idemKey).catch((err) => {
+      if (err instanceof ApiError && err.status === 0) return api.submit(spec, idemKey);
+      throw err;
+    });
     jobIds.add(accepted.id);
     state.lastSubmit = { key, t: performance.now(), id: accepted.id };
     setMessage(`Job ${accepted.id} queued.`);

@@ -59,11 +59,13 @@ class PartialRecorder:
         self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
         self.chunks = 0
         self.computing = False
+        self.fraction, self.message = 0.0, ""
 
     def __call__(self, fraction: float, message: str = "") -> None:
         if not self.computing and fraction > 0.0:  # the kernels are loaded and the force model built
             self.computing = True
             self.phase("computing")
+        self.fraction, self.message = float(fraction), str(message)[:300]
         self.progress(fraction, message)
 
     def _line(self, record: dict) -> None:
@@ -78,7 +80,8 @@ class PartialRecorder:
         """One chunk of samples in result units (``t_s`` plus histories of the same length)."""
         if not len(histories.get("t_s", ())):
             return
-        self._line({"chunk": self.chunks, "wall": time.time(), **_plain(histories)})
+        self._line({"chunk": self.chunks, "wall": time.time(), "fraction": self.fraction, "message": self.message,
+                    **_plain(histories)})
         self.chunks += 1
 
     def close(self, remove: bool = True) -> None:
@@ -167,16 +170,21 @@ def lunar_converter(fm, span_s: float) -> Callable[[np.ndarray, np.ndarray], dic
     return lambda t, y: decimated(lunar_histories(fm, span_s, t, y), span_s)
 
 
+def empty_partial(since: int = 0) -> dict:
+    return {"next": since, "chunks": 0, "phase": None, "phases": [], "histories": None, "fraction": None, "message": None}
+
+
 def read_partial(results_root: Path | str, job_id: str, since: int = 0) -> dict:
-    """Chunks ``since`` onwards merged into one block of histories, with the phases so far:
-    ``{"next": k, "chunks": n, "phase": name, "phases": [{phase, wall}], "histories": {...} | None}``."""
+    """Chunks ``since`` onwards merged into one block of histories, with the phases so far and the
+    progress the newest chunk was recorded at: ``{"next": k, "chunks": n, "phase": name, "phases":
+    [{phase, wall}], "histories": {...} | None, "fraction": f, "message": text}``."""
     path = partial_path(results_root, job_id)
     try:
         data = path.read_bytes()
     except FileNotFoundError:
-        return {"next": since, "chunks": 0, "phase": None, "phases": [], "histories": None}
+        return empty_partial(since)
     lines = data.split(b"\n")[:-1]   # the last piece has no newline yet (or is empty)
-    phases, chunks, total = [], [], 0
+    phases, chunks, total, latest = [], [], 0, None
     for line in lines:
         try:
             rec = orjson.loads(line)
@@ -185,11 +193,12 @@ def read_partial(results_root: Path | str, job_id: str, since: int = 0) -> dict:
         if "phase" in rec:
             phases.append(rec)
         elif "chunk" in rec:
-            total = rec["chunk"] + 1
+            total, latest = rec["chunk"] + 1, rec
             if rec["chunk"] >= since:
                 chunks.append(rec)
     return {"next": max(since, total), "chunks": len(chunks), "phase": phases[-1]["phase"] if phases else None,
-            "phases": phases, "histories": _merge(chunks)}
+            "phases": phases, "histories": _merge(chunks),
+            "fraction": latest["fraction"] if latest else None, "message": latest["message"] if latest else None}
 
 
 def _merge(chunks: list[dict]) -> dict | None:
@@ -198,7 +207,7 @@ def _merge(chunks: list[dict]) -> dict | None:
     out: dict = {}
     for rec in chunks:
         for k, v in rec.items():
-            if k in ("chunk", "wall"):
+            if k in ("chunk", "wall", "fraction", "message"):
                 continue
             if isinstance(v, dict):
                 slot = out.setdefault(k, {})
@@ -218,7 +227,7 @@ def progress_report(partial: dict, status: str, fraction: float, message: str, n
     the computing phase began. Times in s; ``eta_s`` is None until it can be estimated."""
     now = time.time() if now is None else now
     phases = {p["phase"]: p["wall"] for p in partial.get("phases", [])}
-    phase = partial.get("phase") or ("queued" if status == "queued" else None)
+    phase = partial.get("phase") or {"queued": "queued", "running": "starting the worker"}.get(status)
     text = phase or status
     m = _ARC.search(message or "")
     if phase == "computing" and m and fraction > 0:

@@ -83,11 +83,28 @@ def accepted(job: dict) -> dict:
 async def submit_job(
     request: Request,
     cache: bool = Query(True, description="serve an identical earlier spec's result from the cache"),
+    idempotency_key: str | None = Header(None, description="a retried request with the same key returns the first job"),
     service: JobService = Depends(get_service),
 ):
-    """Body: a job spec (see ``GET /api/schema``). Returns at once; poll ``status_url``."""
+    """Body: a job spec (see ``GET /api/schema``). Returns at once; poll ``status_url``. With an
+    ``Idempotency-Key`` header, a repeat of the request (a retry, a double click) gets the job the
+    first one created (status 200 instead of 202)."""
     data = await read_json_body(request)
-    job = await run_in_threadpool(service.submit, data, cache)
+    if idempotency_key is None:
+        job = await run_in_threadpool(service.submit, data, cache)
+        return JSONResponse(accepted(job), status_code=202)
+    from orbitdeck.api.idempotency import IdempotencyKeys
+
+    keys = IdempotencyKeys(service.results.root)
+    first = await run_in_threadpool(keys.claim, idempotency_key, await request.body())
+    if first is not None:
+        return JSONResponse(accepted(service.status(first)), status_code=200)
+    try:
+        job = await run_in_threadpool(service.submit, data, cache)
+    except BaseException:
+        keys.release(idempotency_key)
+        raise
+    keys.record(idempotency_key, job["id"])
     return JSONResponse(accepted(job), status_code=202)
 
 
@@ -181,9 +198,12 @@ def job_partial(
 
     job = service.status(job_id)
     live = partials.read_partial(service.results.root, job_id, since) if job["status"] == "running" else \
-        {"next": since, "chunks": 0, "phase": None, "phases": [], "histories": None}
-    report = partials.progress_report(live, job["status"], float(job.get("progress") or 0.0), job.get("message") or "")
-    body = {"status": job["status"], "progress": job.get("progress"), "message": job.get("message"),
+        partials.empty_partial(since)
+    # the newest chunk's progress is fresher than the store's (written every PROGRESS_STORE_INTERVAL_S)
+    fraction = live["fraction"] if live["fraction"] is not None else float(job.get("progress") or 0.0)
+    message = live["message"] if live["message"] is not None else job.get("message") or ""
+    report = partials.progress_report(live, job["status"], fraction, message)
+    body = {"status": job["status"], "progress": fraction, "message": message,
             **{k: live[k] for k in ("next", "chunks", "histories")}, **report}
     return Response(orjson.dumps(body), media_type="application/json")
 
