@@ -4,7 +4,7 @@
 import { offerOemFor } from "./exports.js";
 import { api, urls, ApiError } from "./api.js";
 import { SpecForm, el } from "./schema_form.js";
-import { jobIds, sweepIds, watchJob, when, runSeconds, ACTIVE } from "./jobs.js";
+import { jobIds, sweepIds, watchJob, when, runTimes, RUN_TIME_NOTE, ACTIVE } from "./jobs.js";
 import { loadResult, showError, warmUpPlotly, PLOT_POINTS } from "./results_view.js";
 import { showScene, clearScene } from "./viewer3d.js";
 import { availableQuantities, drawCompare, scalarTable, scalarLabel, QUANTITIES, SCALARS, SCALAR_GROUPS } from "./compare.js";
@@ -13,6 +13,7 @@ import { drawPreview } from "./preview.js";
 import { thrusterChoices, couplePropulsion } from "./propulsion_editor.js";
 import { deriveName, fallbackName, distinctLabels } from "./naming.js";
 import { FormTools } from "./form_tools.js";
+import { watchLive } from "./live_plots.js";
 
 const $ = (id) => document.getElementById(id);
 const META_KEYS = ["title", "source", "notes"];
@@ -208,7 +209,7 @@ async function run() {
     jobIds.add(accepted.id);
     state.lastSubmit = { key, t: performance.now(), id: accepted.id };
     setMessage(`Job ${accepted.id} queued.`);
-    follow(accepted.id, spec.name);
+    follow(accepted.id, spec.name, spec);
     refreshJobs();
   } catch (err) {
     if (err instanceof ApiError && err.fieldErrors.length) {
@@ -224,18 +225,35 @@ async function run() {
   }
 }
 
-function follow(id, label) {
+function follow(id, label, spec = null) {
   state.watcher?.stop?.();
+  state.live?.stop();
   state.current = id;
+  state.liveText = "";
   $("cancel-button").disabled = false;
   setProgress(0, "queued");
   const watcher = watchJob(id, (s) => {
     if (state.current !== id) return;
-    if (typeof s.progress === "number") setProgress(s.progress, s.status);
-    if (s.status) setMessage(`${label}: ${s.status}${s.message ? ` — ${s.message}` : ""}`);
+    if (typeof s.progress === "number" && !(ACTIVE.has(s.status) && state.liveText)) setProgress(s.progress, s.status);
+    if (s.status) setMessage(`${label}: ${s.status}${state.liveText && ACTIVE.has(s.status) ? ` — ${state.liveText}` : s.message ? ` — ${s.message}` : ""}`);
   });
   state.watcher = watcher;
+  // the run's histories grow in the results panel while it runs (the finished result replaces them)
+  state.shown = id;
+  showResultHead(id, { id, status: "running", name: label, kind: spec?.kind });
+  $("result-body").replaceChildren(el("p", { class: "empty", text: "Waiting for the first samples of the run…" }));
+  if ($("panel-preview").hidden === false) selectTab("tab-results");
+  state.live = watchLive($("result-body"), id, {
+    spanS: spanSeconds(spec),
+    onReport: (live) => {
+      if (state.current !== id || !ACTIVE.has(live.status)) return;
+      state.liveText = liveText(live);
+      setProgress(live.progress || 0, live.status);
+      setMessage(`${label}: ${live.status} — ${state.liveText}`);
+    },
+  });
   watcher.then(async (final) => {
+    state.live?.stop();
     if (state.current !== id) return;
     $("cancel-button").disabled = true;
     refreshJobs();
@@ -252,6 +270,21 @@ function follow(id, label) {
       selectTab("tab-results");
     }
   });
+}
+
+/** The simulated span of a spec [s] (lunar kinds: duration_days; formation: duration_s). */
+function spanSeconds(spec) {
+  if (typeof spec?.duration_days === "number") return spec.duration_days * 86400;
+  if (typeof spec?.duration_s === "number") return spec.duration_s;
+  return 0;
+}
+
+/** "computing: arc 12 of ≈ 40 · 3.2 s so far · ETA ≈ 9 s" from an answer of the partial route. */
+function liveText(live) {
+  const parts = [live.text || live.status];
+  if (typeof live.computing_s === "number") parts.push(`${fmt(live.computing_s, 2)} s computing so far`);
+  if (typeof live.eta_s === "number") parts.push(`ETA ≈ ${fmt(Math.max(1, live.eta_s), 2)} s`);
+  return parts.join(" · ");
 }
 
 // Check: the schema's ranges and the cross-field rules in the browser first (instant, at the field), then
@@ -397,14 +430,16 @@ function renderJobs(ids) {
   const rows = ids.map((id) => {
     const s = state.statuses.get(id);
     const status = s?.status || "unknown";
-    const secs = s ? runSeconds(s) : null;
+    const times = s ? runTimes(s) : {};
+    const secs = times.run_s ?? null;
     return el("tr", { class: id === state.shown ? "selected" : "" },
       el("td", {}, el("button", { type: "button", class: "link", text: jobLabel(s, id), onclick: () => openResult(id) })),
       el("td", { text: s?.kind || "—" }),
       el("td", {}, el("span", { class: `badge ${status}`, text: status })),
       el("td", { class: "num", text: s ? `${fmt(100 * (s.progress || 0), 3)} %` : "—" }),
       el("td", { text: when(s?.created_at) }),
-      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 3)} s` }),
+      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 3)} s`,
+        title: s ? `run ${fmt(secs, 4)} s, queue wait ${fmt(times.queue_s, 3)} s, total ${fmt(times.total_s, 4)} s (${RUN_TIME_NOTE})` : "" }),
       el("td", { class: "num", text: id.slice(0, 12), title: id }),
       el("td", { class: "actions" },
         s && ACTIVE.has(status) ? el("button", { type: "button", class: "small danger", text: "Cancel", onclick: async () => { await api.cancel(id).catch(() => {}); refreshJobs(); } }) : null,
@@ -630,6 +665,11 @@ function wire() {
     if ((ev.ctrlKey || ev.metaKey) && ev.key === "Enter") { ev.preventDefault(); run(); }
   });
   $("spec-form").addEventListener("submit", (ev) => { ev.preventDefault(); run(); });
+  // a #job=… link pasted into this open tab opens that job (the address bar changes only the hash)
+  window.addEventListener("hashchange", () => {
+    const m = location.hash.match(/job=([\w-]+)/);
+    if (m && m[1] !== state.shown && state.form) openResult(m[1]);
+  });
   wireTabs();
 }
 
@@ -687,7 +727,7 @@ async function start() {
   if (m) openResult(m[1]);
   else selectTab("tab-preview");  // nothing to show yet: the orbit being edited
   const active = ids.find((id) => ACTIVE.has(state.statuses.get(id)?.status));
-  if (active) follow(active, jobLabel(state.statuses.get(active), active));
+  if (active) follow(active, jobLabel(state.statuses.get(active), active), state.statuses.get(active)?.spec);
   document.body.dataset.ready = "true";
 }
 

@@ -72,10 +72,24 @@ export function when(value) {
   return new Date(t).toISOString().slice(0, 16).replace("T", " ") + " UTC";
 }
 
-/** Wall-clock run time of a job in seconds, or null. */
-export function runSeconds(status) {
+/**
+ * A job's times [s], defined once and shown the same everywhere (result summary, jobs list, progress):
+ * queue_s: created → started (waiting for a worker); run_s: started → finished (the worker loading
+ * kernels, computing and writing the result; so far, while it runs); total_s: created → finished.
+ * The computing part alone is the result's stats.wall_s. Null where a time is missing (a cached job never ran).
+ */
+export function runTimes(status) {
   const parse = (v) => (v === null || v === undefined ? NaN : typeof v === "number" ? v * 1000 : Date.parse(v));
-  const t0 = parse(status.started_at);
-  const t1 = ACTIVE.has(status.status) ? Date.now() : parse(status.finished_at);
-  return Number.isFinite(t0) && Number.isFinite(t1) ? (t1 - t0) / 1000 : null;
+  const created = parse(status.created_at), started = parse(status.started_at);
+  const end = ACTIVE.has(status.status) ? Date.now() : parse(status.finished_at);
+  const span = (a, b) => (Number.isFinite(a) && Number.isFinite(b) ? Math.max(0, (b - a) / 1000) : null);
+  return { queue_s: span(created, started), run_s: span(started, end), total_s: span(created, end) };
+}
+
+/** The definitions above as a hover text. */
+export const RUN_TIME_NOTE = "run time: started → finished in the worker (loading kernels, computing, writing the result); queue wait: submitted → started; total: submitted → finished";
+
+/** Wall-clock run time of a job in seconds (started → finished), or null. */
+export function runSeconds(status) {
+  return runTimes(status).run_s;
 }

@@ -6,6 +6,7 @@ import { el } from "./schema_form.js";
 import { fmt, timeAxis } from "./units.js";
 import { feasibilityPanel, timeText } from "./feasibility.js";
 import { newtonsText as thrustText } from "./propulsion_editor.js";
+import { runTimes, RUN_TIME_NOTE } from "./jobs.js";
 
 /* global Plotly */
 
@@ -16,10 +17,12 @@ export const MODE_COLORS = {
 };
 const EXTRA_MODE_COLORS = ["rgba(141,110,99,0.2)", "rgba(194,24,91,0.15)", "rgba(84,110,122,0.2)"];
 const G0 = 9.80665;
+const MIN_SAMPLES_PER_REV = 24;  // fewer plotted samples per revolution: a formation's plane plots are drawn as dots
 
 export const BASE_LAYOUT = {
   font: { family: "Inter, 'Segoe UI', Roboto, Arial, 'Liberation Sans', sans-serif", size: 11, color: "#1d2733" },
   paper_bgcolor: "#ffffff", plot_bgcolor: "#ffffff",
+  separators: ".",  // no thousands separator: plotly would write "1,837.5" next to "1838" on one axis
   margin: { l: 70, r: 18, t: 30, b: 44 },
   hovermode: "x unified",
   legend: { orientation: "h", x: 0, y: 1, yanchor: "bottom", font: { size: 10 } },
@@ -34,6 +37,20 @@ export function modeColor(mode) {
 }
 
 const axis = (title, extra = {}) => ({ ...AXIS, title: { text: title, standoff: 6 }, ...extra });
+
+// Figures side by side need ≈ 300 px each for their tick labels and axis titles; in a narrower
+// results panel (a 900 px window) a two-column grid is stacked into one column instead.
+const NARROW_PX = 640;
+let figureWidth = 0;
+/** The width [px] figures are about to be drawn at (the results panel's); 0: unknown (wide). */
+export function setFigureWidth(px) { figureWidth = px || 0; }
+const isNarrow = () => figureWidth > 0 && figureWidth < NARROW_PX;
+
+/** A one-row, two-column figure stacked into two rows when the panel is narrow. */
+function stackIfNarrow(layout) {
+  if (!isNarrow() || layout.grid?.rows !== 1 || layout.grid?.columns !== 2) return layout;
+  return { ...layout, grid: { ...layout.grid, rows: 2, columns: 1, ygap: 0.3, roworder: "top to bottom" }, height: Math.round(layout.height * 1.8) };
+}
 
 /** Consecutive mode intervals merged: [{t0_s, t1_s, mode}]. */
 export function mergedModes(modes) {
@@ -83,7 +100,8 @@ function finiteRange(values) {
  * A grid of stacked/tiled time histories sharing one time axis.
  * panels: [{y: [...] or traces: [{y, name}], title: "a [km]"}]
  */
-function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {}) {
+export function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {}) {
+  if (isNarrow()) columns = 1;
   const rows = Math.ceil(panels.length / columns);
   const data = [];
   const layout = {
@@ -501,36 +519,46 @@ function arcFigure(arcs, tAxis) {
     hovertemplate: "arc %{customdata[0]} (%{customdata[1]}) at %{x:.4g} " + tAxis.unit + ": %{y} iterations, %{customdata[2]}, %{customdata[3]:.3g} s<extra></extra>" });
   const t0 = Math.min(...arcs.map((a) => a.t0_s)) * tAxis.scale, t1 = Math.max(...arcs.map((a) => a.t1_s)) * tAxis.scale;
   const failed = arcs.filter((a) => !a.converged).length;
-  return { data, layout: { ...BASE_LAYOUT, hovermode: "closest", height: 300, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.14 },
+  return { data, layout: stackIfNarrow({ ...BASE_LAYOUT, hovermode: "closest", height: 300, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.14 },
     annotations: [{ xref: "paper", yref: "paper", x: 1, y: 1.02, xanchor: "right", yanchor: "bottom", showarrow: false, font: { size: 10.5, color: "#5b6878" },
       text: `${arcs.length - failed} of ${arcs.length} arcs converged (green); ${failed} not (red)` }],
     xaxis: axis("iteration [–]", { dtick: maxIter <= 10 ? 1 : undefined }), yaxis: axis("scaled residual ‖F‖/tol [–]", { type: "log", exponentformat: "power" }),
     xaxis2: axis(`t [${tAxis.unit}] (one bar per arc)`, { range: [t0, t1 > t0 ? t1 : t0 + 1] }),
-    yaxis2: axis("iterations [–]", { rangemode: "tozero", dtick: Math.max(...arcs.map((a) => a.iterations)) <= 8 ? 1 : undefined }) } };
+    yaxis2: axis("iterations [–]", { rangemode: "tozero", dtick: Math.max(...arcs.map((a) => a.iterations)) <= 8 ? 1 : undefined }) }) };
 }
 
 function formationFigures(r) {
   const t = r.t_s || [];
   const tAxis = timeAxis(t.length ? t[t.length - 1] - t[0] : 0);
   const x = column(r.r_rel_m, 0), y = column(r.r_rel_m, 1), z = column(r.r_rel_m, 2);
+  // A long run plotted with few samples per revolution: lines would be chords cutting across the
+  // orbit (a filled block, a polygon); dots each lie on the trajectory.
+  const period = r.orbit?.period_s;
+  const span = t.length ? t[t.length - 1] - t[0] : 0;
+  const perRev = period > 0 && span > 0 ? t.length / (span / period) : Infinity;
+  const dots = perRev < MIN_SAMPLES_PER_REV;
+  const planeTrace = (color) => (dots ? { mode: "markers", marker: { size: 2.5, color } } : { mode: "lines", line: { color, width: 1.5 } });
   const figs = [{
     id: "relative", nav: "Relative x–y, y–z", title: "Relative trajectory in the CW frame (x radial, y along-track, z cross-track)",
+    note: dots ? `dots: ${fmt(perRev, 2)} samples per revolution plotted (too few for lines, which would cut across the orbit); every extreme sample kept` : "",
     build: () => ({
       data: [
-        { type: "scatter", mode: "lines", x: y, y: x, name: "x–y plane", line: { color: COLORS[0], width: 1.5 }, xaxis: "x", yaxis: "y", hovertemplate: "y %{x:.4g} m, x %{y:.4g} m<extra></extra>" },
+        { type: "scatter", ...planeTrace(COLORS[0]), x: y, y: x, name: "x–y plane", xaxis: "x", yaxis: "y", hovertemplate: "y %{x:.4g} m, x %{y:.4g} m<extra></extra>" },
         { type: "scatter", mode: "markers", x: [0], y: [0], name: "target", marker: { symbol: "square", size: 8, color: "#333" }, xaxis: "x", yaxis: "y" },
-        { type: "scatter", mode: "lines", x: y, y: z, name: "y–z plane", line: { color: COLORS[1], width: 1.5 }, xaxis: "x2", yaxis: "y2", hovertemplate: "y %{x:.4g} m, z %{y:.4g} m<extra></extra>" },
+        { type: "scatter", ...planeTrace(COLORS[1]), x: y, y: z, name: "y–z plane", xaxis: "x2", yaxis: "y2", hovertemplate: "y %{x:.4g} m, z %{y:.4g} m<extra></extra>" },
         { type: "scatter", mode: "markers", x: [0], y: [0], name: "target", marker: { symbol: "square", size: 8, color: "#333" }, xaxis: "x2", yaxis: "y2", showlegend: false },
       ],
-      layout: { ...BASE_LAYOUT, hovermode: "closest", height: 360, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.14 },
+      layout: stackIfNarrow({ ...BASE_LAYOUT, hovermode: "closest", height: 360, grid: { rows: 1, columns: 2, pattern: "independent", xgap: 0.14 },
         xaxis: axis("y along-track [m]"), yaxis: axis("x radial [m]", { scaleanchor: "x", scaleratio: 1 }),
-        xaxis2: axis("y along-track [m]"), yaxis2: axis("z cross-track [m]", { scaleanchor: "x2", scaleratio: 1 }) },
+        xaxis2: axis("y along-track [m]"), yaxis2: axis("z cross-track [m]", { scaleanchor: "x2", scaleratio: 1 }) }),
     }),
   }, {
     id: "relative3d", nav: "Relative 3-D", title: "Relative trajectory, 3-D [m]",
     build: () => ({
       data: [
-        { type: "scatter3d", mode: "lines", x, y, z, name: "chaser", line: { color: t, colorscale: "Viridis", width: 4 } },
+        // coloured by time with a colour bar; not in the legend (plotly cannot draw a per-point colour there: "Invalid color specifier")
+        { type: "scatter3d", mode: "lines", x, y, z, name: "chaser", showlegend: false, hovertemplate: `x %{x:.4g} m, y %{y:.4g} m, z %{z:.4g} m<extra>chaser</extra>`,
+          line: { color: t.map((v) => v * tAxis.scale), colorscale: "Viridis", width: 4, showscale: true, colorbar: { title: { text: `t [${tAxis.unit}]` }, thickness: 10, len: 0.8 } } },
         { type: "scatter3d", mode: "markers", x: [0], y: [0], z: [0], name: "target", marker: { size: 4, color: "#333", symbol: "square" } },
       ],
       layout: { ...BASE_LAYOUT, height: 420, hovermode: "closest", margin: { l: 0, r: 0, t: 10, b: 0 },
@@ -664,7 +692,10 @@ export function summaryRows(r, status) {
     const v = r.verification?.[k]?.max_position_error_m;
     if (v !== undefined) rows.push([label, `${fmt(v, 3)} m`]);
   }
-  if (r.stats?.wall_s !== undefined) rows.push(["run time", `${fmt(r.stats.wall_s, 4)} s`]);
+  const times = status ? runTimes(status) : {};   // defined in jobs.js, as the jobs list shows them
+  if (times.run_s !== null && times.run_s !== undefined) rows.push(["run time", `${fmt(times.run_s, 4)} s`]);
+  if (typeof r.stats?.wall_s === "number") rows.push(["computing", `${fmt(r.stats.wall_s, 4)} s`]);
+  if (times.queue_s !== null && times.queue_s !== undefined) rows.push(["queue wait", `${fmt(times.queue_s, 3)} s`]);
   if (r.stats?.steps !== undefined) rows.push(["integrator steps", `${r.stats.steps}`]);
   return rows;
 }
@@ -682,6 +713,7 @@ export async function renderResult(container, result, { status = null, onFirst }
   container.append(summary);
   for (const item of summary.querySelectorAll(".summary-item")) {
     if (item.querySelector("dt").textContent === "verdict") item.classList.add(`verdict-${item.querySelector("dd").textContent}`);
+    if (/run time|computing|queue wait/.test(item.querySelector("dt").textContent)) item.title = RUN_TIME_NOTE;
   }
   const panel = feasibilityPanel(result);
   if (panel) container.append(panel);
@@ -691,6 +723,7 @@ export async function renderResult(container, result, { status = null, onFirst }
       el("span", { text: "Controller modes:" }),
       [...new Set(modes.map((m) => m.mode))].map((m) => el("span", { class: "mode-chip" }, el("i", { style: `background:${modeColor(m).replace(/[\d.]+\)$/, "0.6)")}` }), document.createTextNode(m)))));
   }
+  setFigureWidth(container.clientWidth);
   const figs = figuresFor(result);
   // figure index: jumps within the results panel (keeps the page's #job=... hash, so a reload reopens the job)
   const jump = (ev, id) => { ev.preventDefault(); const p = document.getElementById(`plot-${id}`); p?.scrollIntoView({ block: "start" }); p?.focus({ preventScroll: true }); };
