@@ -11,7 +11,7 @@ import { availableQuantities, drawCompare, scalarTable, scalarLabel, QUANTITIES,
 import { fmt } from "./units.js";
 import { drawPreview } from "./preview.js";
 import { thrusterChoices, couplePropulsion } from "./propulsion_editor.js";
-import { deriveName, fallbackName, distinctLabels } from "./naming.js";
+import { deriveName, fallbackName, distinctLabels, overlayLabels } from "./naming.js";
 import { FormTools } from "./form_tools.js";
 import { watchLive } from "./live_plots.js";
 
@@ -496,10 +496,13 @@ async function compare() {
       }
     } else {
       const ids = [...state.compareSelection];
-      const labels = distinctLabels(ids.map((id) => ({ id, label: jobLabel(state.statuses.get(id), id) })));
+      const refusal = mixedKinds(ids.map((id) => ({ id, kind: state.statuses.get(id)?.kind, label: jobLabel(state.statuses.get(id), id) })));
+      if (refusal) { msg.textContent = refusal; msg.classList.add("error"); $("compare-card").hidden = true; return; }
+      const labels = overlayLabels(ids.map((id) => ({ id, label: jobLabel(state.statuses.get(id), id), spec: state.statuses.get(id)?.spec })));
       for (let k = 0; k < ids.length; k++) entries.push({ label: labels[k], result: await cachedResult(ids[k]) });
     }
   } catch (err) { msg.textContent = `Could not load: ${err.message}`; return; }
+  msg.classList.remove("error");
   if (!entries.length) { msg.textContent = sweepId ? "No finished jobs in this sweep yet." : "Tick at least one finished job (or choose a sweep)."; return; }
   const qs = availableQuantities(entries.map((e) => e.result));
   const qSel = $("compare-quantity");
@@ -512,7 +515,21 @@ async function compare() {
   $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId.slice(0, 12)}; right: ${scalarLabel($("compare-scalar").value)} vs ${paramLabel}` : ""}`;
   await drawCompare($("compare-plot"), entries, qSel.value, { paramLabel, scalar: $("compare-scalar").value });
   $("compare-table").replaceChildren(scalarTable(entries));
-  msg.textContent = `${entries.length} job${entries.length > 1 ? "s" : ""} overlaid.`;
+  const without = entries.filter((e) => !Array.isArray(QUANTITIES[qSel.value].get(e.result)));
+  const drawn = entries.length - without.length;
+  msg.textContent = `${drawn} job${drawn !== 1 ? "s" : ""} overlaid.` + (without.length ? ` Not drawn (no ${QUANTITIES[qSel.value].label} in their results): ${without.map((e) => e.label).join("; ")}.` : "");
+}
+
+/** The families whose histories can share an axis: lunar orbits (propagate, control) and formations (relative motion). */
+const FAMILY = { propagate: "lunar orbit", control: "lunar orbit", formation: "formation" };
+
+/** A message refusing an overlay that mixes families, or null. */
+function mixedKinds(items) {
+  const groups = new Map();
+  for (const it of items) { const f = FAMILY[it.kind] || it.kind || "unknown"; if (!groups.has(f)) groups.set(f, []); groups.get(f).push(it.label); }
+  if (groups.size < 2) return null;
+  const parts = [...groups].map(([f, labels]) => `${labels.length} ${f} job${labels.length > 1 ? "s" : ""} (${labels.join("; ")})`);
+  return `Not overlaid: ${parts.join(" and ")} share no history (a formation's relative motion in m against a lunar orbit's elements). Tick jobs of one kind.`;
 }
 
 /** "controller.weights.w3 [–]": a swept path with its unit, as the sweep picker names it. */

@@ -102,3 +102,19 @@ export function distinctLabels(items) {
   for (const it of items) count.set(it.label, (count.get(it.label) || 0) + 1);
   return items.map((it) => (count.get(it.label) > 1 ? `${it.label} (${it.id.slice(0, 6)})` : it.label));
 }
+
+/**
+ * Overlay legends: each job's name plus the fields in which the overlaid specs differ (and its name
+ * does not already say), so "Thesis Fig 5.4 · w3 1" and "… · w3 3" are told apart at a glance.
+ * items: [{id, label, spec}]; repeated labels still get the id's first characters.
+ */
+export function overlayLabels(items, maxFields = 3) {
+  const flat = items.map((it) => flatten(it.spec || {}));
+  const paths = [...new Set(flat.flatMap((f) => Object.keys(f)))].filter((p) => !IGNORED.has(p.split(".")[0]));
+  const differing = paths.filter((p) => new Set(flat.map((f) => JSON.stringify(f[p]))).size > 1);
+  const labelled = items.map((it, k) => {
+    const extra = differing.map((path) => changeText({ path, value: flat[k][path] })).filter((text) => !it.label.includes(text));
+    return { id: it.id, label: [it.label, ...extra.slice(0, maxFields)].join(" · ") };
+  });
+  return distinctLabels(labelled);
+}

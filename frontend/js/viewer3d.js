@@ -4,7 +4,8 @@
 //
 // viser's playback counter counts seconds of the recording (a loop of at most 240 frames of
 // 0.1 s, backend/orbitdeck/api/scenes.py), not mission time; a readout above the viewer turns the
-// counter into mission time in days (formation scenes label time in seconds inside the scene).
+// counter into mission time in days (formation scenes label time in target orbits inside the scene);
+// a colour bar gives the trail colour's scale (thrust, commanded acceleration or time).
 
 import { urls } from "./api.js";
 import { el } from "./schema_form.js";
@@ -49,12 +50,44 @@ export function showScene(container, sceneUrl, { caption = "", timeline = null }
   return frame;
 }
 
+// scenes.py's trail colour map (viridis stops, low to high): the colour bar below draws the same scale
+const VIRIDIS = [[68, 1, 84], [59, 82, 139], [33, 145, 140], [94, 201, 98], [253, 231, 37]];
+
+const finiteMax = (a) => (a || []).reduce((m, v) => (Number.isFinite(v) && v > m ? v : m), 0);
+
+/** What the scene's trail colour means for ``r`` (as scenes.py chooses it): {label, lo, hi, unit}. */
+export function trailScale(r) {
+  const t = r.t_s || [];
+  const span = t.length ? t[t.length - 1] - t[0] : 0;
+  const time = span >= 86400 ? { label: "mission time", lo: 0, hi: span / 86400, unit: "d" } : { label: "mission time", lo: 0, hi: span / 60, unit: "min" };
+  if ("r_rel_m" in r) {
+    const a = finiteMax(r.a_mag_ms2);
+    return a > 0 ? { label: "|a| commanded", lo: 0, hi: a, unit: "m/s²" } : time;
+  }
+  const f = finiteMax(r.thrust_N);
+  return f > 0 ? { label: "|F| thrust", lo: 0, hi: f, unit: "N" } : time;
+}
+
+/** A horizontal colour bar for the trail: the gradient and its ends with units. */
+export function colourBar(scale) {
+  const stops = VIRIDIS.map((c, k) => `rgb(${c.join(",")}) ${(100 * k) / (VIRIDIS.length - 1)}%`).join(", ");
+  const mid = (scale.lo + scale.hi) / 2;
+  return el("div", { class: "scene-colourbar", id: "scene-colourbar", role: "img", "aria-label": `trail colour: ${scale.label} ${fmt(scale.lo, 4)} to ${fmt(scale.hi, 4)} ${scale.unit}`,
+    "data-lo": String(scale.lo), "data-hi": String(scale.hi), "data-unit": scale.unit },
+  el("span", { class: "scene-colourbar-title", text: `trail colour: ${scale.label} [${scale.unit}]` }),
+  el("span", { class: "scene-colourbar-scale" },
+    el("i", { class: "scene-colourbar-ramp", style: `background: linear-gradient(90deg, ${stops})` }),
+    el("span", { class: "scene-colourbar-ticks" }, [scale.lo, mid, scale.hi].map((v) => el("span", { text: fmt(v, 4) })))));
+}
+
 function followPlayback(frame, readout, timeline) {
   const value = readout.querySelector(".scene-time-value");
   const extra = readout.querySelector(".scene-time-note");
+  let barShown = false;
   const tick = () => {
     if (!frame.isConnected) { clearInterval(timer); return; }
     const r = timeline();
+    if (r?.t_s?.length && !barShown) { barShown = true; readout.after(colourBar(trailScale(r))); }
     let counter = null;
     try { counter = frame.contentDocument?.querySelector("input.mantine-NumberInput-input"); } catch { /* not loaded */ }
     if (!r?.t_s?.length || !counter) return;

@@ -234,3 +234,60 @@ def test_control_scene_arrows_follow_the_jobs_control_direction(control):
     labels = [m["updates"]["text"] for _, m in updates(payload, "/spacecraft/time", "SceneNodeUpdateMessage") if "text" in m["updates"]]
     shown = [float(x.split("|F| = ")[1].split(" N")[0]) for x in labels]  # the playback label's thrust, per frame
     assert max(shown) <= result["thrust_max_N"] + 1e-4 and max(shown) > 0.95 * result["thrust_max_N"]
+
+
+# --- camera and labels (issue 12) --------------------------------------------------------------
+
+
+def _camera(payload) -> dict:
+    out = {}
+    for _, m in payload["messages"]:
+        if m["type"].startswith("SetCamera"):
+            out.update({k: np.asarray(v) if isinstance(v, list) else v for k, v in m.items() if k not in ("type", "initial")})
+    return out
+
+
+def test_camera_is_framed_on_the_orbit_and_zooms_onto_it(lunar):
+    result, payload = lunar
+    cam = _camera(payload)
+    r0 = np.asarray(result["r_rotating_km"][0]) / scenes.KM_PER_UNIT
+    moon = MOON_RADIUS_KM / scenes.KM_PER_UNIT
+    # scroll-zoom closes in on the look-at point: a point of the orbit, 100 km above the surface (not the Moon's centre)
+    assert np.allclose(cam["look_at"], r0) and np.linalg.norm(cam["look_at"]) - moon == pytest.approx(0.1, rel=1e-6)
+    # the camera stands outside the orbit, about one orbit radius away (the orbit fills the view, not the whole Moon)
+    dist = np.linalg.norm(cam["position"] - cam["look_at"])
+    assert np.linalg.norm(cam["position"]) > np.linalg.norm(r0) and dist == pytest.approx(scenes.CAMERA_OFFSET * np.linalg.norm(r0))
+    # the segment from the camera to the look-at point stays outside the Moon
+    s = np.linspace(0.0, 1.0, 200)[:, None]
+    assert np.linalg.norm(cam["position"] + s * (cam["look_at"] - cam["position"]), axis=1).min() >= np.linalg.norm(r0) - 1e-9
+    assert cam["near"] < 0.1 * dist
+
+
+def test_legend_is_anchored_inside_the_initial_view(lunar):
+    """The long legend label starts at the view's left side (it read off the right edge when anchored below the Moon)."""
+    _, payload = lunar
+    cam = _camera(payload)
+    assert created(payload, "/legend")["props"]["anchor"] == "top-left"   # the text reads rightwards and down from its anchor
+    anchor = np.asarray(updates(payload, "/legend", "SetPositionMessage")[0][1]["position"])
+    forward = cam["look_at"] - cam["position"]
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    rel = anchor - cam["position"]
+    depth = rel @ forward
+    half_h = depth * math.tan(scenes.CAMERA_FOV_RAD / 2)
+    x, y = (rel @ right) / half_h, (rel @ up) / half_h   # in units of the half-height (the view is wider than high)
+    assert depth > 0 and -1.4 < x < -1.0 and -1.0 < y < -0.5
+
+
+def test_formation_scene_labels_time_in_target_orbits():
+    period = 86164.0
+    t = np.linspace(0.0, 3 * period, 361)
+    w = 2 * math.pi / period
+    r = np.stack([50 * np.sin(w * t), 100 * np.cos(w * t), 100 * np.sin(w * t)], axis=1)
+    result = {"status": "succeeded", "t_s": t.tolist(), "r_rel_m": r.tolist(), "orbit": {"period_s": period}}
+    payload = decode(scenes.scene_recording(result))
+    labels = [m["updates"]["text"] for _, m in updates(payload, "/chaser/time", "SceneNodeUpdateMessage") if "text" in m["updates"]]
+    assert created(payload, "/chaser/time")["props"]["text"] == "t = 0.00 orbits (0.000 d)"
+    assert labels[-1] == f"t = 3.00 orbits ({3 * period / 86400:.3f} d)"

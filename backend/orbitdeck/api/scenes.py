@@ -131,8 +131,12 @@ def _arrow_indices(mag: np.ndarray, count: int) -> np.ndarray:
     return idx[mag[idx] > 0.01 * mag.max()]
 
 
-def _format_time(t_s: float, span_s: float) -> str:
-    """Mission time for the playback label: days for runs of a day or more, minutes for short arcs."""
+def _format_time(t_s: float, span_s: float, period_s: float | None = None) -> str:
+    """Mission time for the playback label: days for runs of a day or more, minutes for short arcs;
+    with the target's orbit period (formations), target orbits first."""
+    if period_s:
+        days = f"{t_s / 86400.0:.3f} d" if span_s >= 86400.0 else f"{t_s / 60.0:.1f} min"
+        return f"t = {t_s / period_s:.2f} orbits ({days})"
     if span_s >= 86400.0:
         return f"t = {t_s / 86400.0:.3f} d"
     return f"t = {t_s / 60.0:.1f} min"
@@ -240,6 +244,46 @@ def _trail_segments(t, r, v, revs, sub):
     return np.concatenate(segs), np.concatenate(times)
 
 
+CAMERA_FOV_RAD = 75.0 * math.pi / 180.0  # viser's default vertical field of view
+CAMERA_OFFSET = 1.1  # camera distance from the look-at point [orbit radii]
+
+
+def orbit_camera(r: np.ndarray, part_of_a_revolution: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(camera position, look-at point) framed on the orbit rather than the whole Moon.
+
+    The camera looks at a point of the orbit (the middle of a short arc, else the start), so the
+    viewer's scroll-zoom, which closes in on the look-at point, ends at the orbit, above the
+    surface, and never inside the Moon. It stands outside the orbit, above its plane and behind
+    the spacecraft, ``CAMERA_OFFSET`` orbit radii away: the orbit's height above the surface shows
+    instead of a ring hugging the Moon's limb.
+    """
+    target = r[len(r) // 2] if part_of_a_revolution else r[0]
+    radius = float(np.linalg.norm(target))
+    rhat = target / radius
+    other = r[-1] if np.linalg.norm(np.cross(r[0], r[-1])) > 1e-9 * radius**2 else r[min(1, len(r) - 1)]
+    normal = np.cross(r[0], other)
+    if np.linalg.norm(normal) < 1e-12 * radius**2:  # radial motion only: any normal
+        normal = np.cross(rhat, [0.0, 0.0, 1.0] if abs(rhat[2]) < 0.9 else [1.0, 0.0, 0.0])
+    nhat = normal / np.linalg.norm(normal)
+    behind = np.cross(nhat, rhat)  # along-track, backwards from the motion
+    direction = 0.8 * rhat + 0.5 * nhat - 0.35 * behind
+    return target + CAMERA_OFFSET * radius * direction / np.linalg.norm(direction), target
+
+
+def screen_corner(position: np.ndarray, look_at: np.ndarray, up: np.ndarray, left: float, below: float) -> np.ndarray:
+    """A point in the plane through ``look_at`` facing the camera, at fractions ``left`` and ``below``
+    of the half-width and half-height of the initial view (labels anchored there read rightwards
+    inside the view instead of running off its edge)."""
+    forward = look_at - position
+    dist = float(np.linalg.norm(forward))
+    forward = forward / dist
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    true_up = np.cross(right, forward)
+    half = dist * math.tan(CAMERA_FOV_RAD / 2.0)
+    return look_at - left * 1.3 * half * right - below * half * true_up
+
+
 def _lunar_scene(server, result: dict) -> bytes:
     t = np.asarray(result.get("t_s", []), dtype=float)
     n = len(t)
@@ -297,9 +341,9 @@ def _lunar_scene(server, result: dict) -> bytes:
                     f"{root}/thrust_vectors", np.stack([r[sel], tips], axis=1), colors=(230, 120, 20),
                     shaft_radius=0.006, head_radius=0.018, head_length=0.04,
                 )
-    scene.add_label(
-        "/legend", f"{legend}; red = current revolution", position=(0, 0, -1.75 * MOON_RADIUS_KM / KM_PER_UNIT)
-    )
+    position, look_at = orbit_camera(frames[shown][0], len(revs) == 1)
+    scene.add_label("/legend", f"{legend}; red = current revolution",
+                    position=tuple(screen_corner(position, look_at, np.array([0.0, 0.0, 1.0]), 0.95, 0.8)))
 
     body_arrows = {}
     if shown == "rotating":
@@ -315,19 +359,10 @@ def _lunar_scene(server, result: dict) -> bytes:
             label = scene.add_label(f"/{name}_label", f"{name.capitalize()} direction", position=tuple(tip * 1.04))
             body_arrows[name] = (arrow, label, d, length)
 
-    camera_distance = max(2.2 * radius_max, 4.5)
-    r_view = frames[shown][0]
-    if len(revs) == 1 and len(r_view) > 2:
-        # less than a revolution (a short control arc): look at the arc from outside it, a little
-        # off its plane, so the trail and out-of-plane thrust arrows are not hidden behind the Moon
-        mid = r_view[len(r_view) // 2]
-        normal = np.cross(r_view[0], r_view[-1] if np.linalg.norm(np.cross(r_view[0], r_view[-1])) > 0 else r_view[1])
-        direction = mid / np.linalg.norm(mid) + 0.6 * normal / np.linalg.norm(normal)
-        server.initial_camera.position = tuple(camera_distance * direction / np.linalg.norm(direction))
-    else:
-        server.initial_camera.position = (camera_distance * 0.8, -camera_distance * 0.7, camera_distance * 0.45)
-    server.initial_camera.look_at = (0.0, 0.0, 0.0)
-    server.initial_camera.far = 50.0 * camera_distance
+    server.initial_camera.position = tuple(position)
+    server.initial_camera.look_at = tuple(look_at)
+    server.initial_camera.near = 0.002
+    server.initial_camera.far = 50.0 * max(2.2 * radius_max, 4.5)
 
     r_anim, v_anim, u_anim = frames[shown]
     per_rev = int(np.median([b - a for a, b in revolution_ranges(r_anim[:, 2])])) if len(revs) > 1 else n
@@ -450,10 +485,12 @@ def _formation_scene(server, result: dict) -> bytes:
     server.initial_camera.look_at = (0.0, 0.0, 0.0)
     serializer = server.get_scene_serializer()
     marker = scene.add_icosphere("/chaser", radius=0.05, color=(255, 255, 255), position=tuple(r[0]))
-    time_label = scene.add_label("/chaser/time", _format_time(t[0], t[-1]), position=(0.06, 0.0, 0.06))
+    period = (result.get("orbit") or {}).get("period_s")
+    period = float(period) if isinstance(period, (int, float)) and period > 0 else None
+    time_label = scene.add_label("/chaser/time", _format_time(t[0], t[-1], period), position=(0.06, 0.0, 0.06))
     for k in downsample_indices(len(t), ANIMATION_FRAMES):
         marker.position = tuple(r[k])
-        text = _format_time(t[k], t[-1])
+        text = _format_time(t[k], t[-1], period)
         if a_mag is not None:
             text += f"   |a| = {a_mag[k]:.3g} m/s²"
         time_label.text = text
