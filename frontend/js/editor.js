@@ -23,6 +23,7 @@ const START_PRESET = "thesis-table-5.1-node-only";  // the thesis polar orbit, n
 const SAVED_KEY = "orbitdeck.saved";
 export const FORK_KEY = "orbitdeck.fork";
 const COMPARE_POINTS = 2000;
+const CHECK_DEBOUNCE_MS = 800;  // the service's dry run this long after the last edit
 
 const state = {
   form: null, presets: [], current: null, watcher: null, statuses: new Map(), pendingScene: null,
@@ -122,7 +123,7 @@ function afterRender() {
   input?.addEventListener("input", () => { state.nameEdited = input.value.trim() !== ""; if (!state.nameEdited) syncName(); });
 }
 
-function formChanged() { syncName(); saveDraft(); schedulePreview(); }
+function formChanged() { syncName(); saveDraft(); schedulePreview(); scheduleCheck(); }
 
 function saveDraft() {
   try { localStorage.setItem(DRAFT_KEY, JSON.stringify(state.form.get())); } catch { /* storage full or off */ }
@@ -312,28 +313,53 @@ function crossFieldErrors(spec) {
   return out;
 }
 
-async function check() {
+/**
+ * Check: the schema's ranges in the browser (instant, at the field), then the service's dry run
+ * (POST /api/jobs/validate: everything a submission checks — the gravity file's degree, the
+ * ephemeris span, the cost guard, the physical rules), whose refusals are shown at their fields.
+ * The browser's own cross-field rules stand in only when the service cannot be asked.
+ * ``quiet``: the debounced check while editing (no focus moves, no message unless refused).
+ */
+async function check({ quiet = false } = {}) {
   const errors = state.form.validate();
-  const cross = errors.length ? [] : crossFieldErrors(state.form.get());
-  const all = [...errors, ...cross];
-  if (all.length) {
-    all[0].field?.focus();
-    if (cross.length) state.form.showGeneral(`${cross.length} rule${cross.length > 1 ? "s" : ""} broken:`, cross);
-    setMessage(`${all.length} field${all.length > 1 ? "s need" : " needs"} attention (${all[0].path}: ${all[0].msg}).`, true);
+  if (errors.length) {
+    if (!quiet) {
+      errors[0].field?.focus();
+      setMessage(`${errors.length} field${errors.length > 1 ? "s need" : " needs"} attention (${errors[0].path}: ${errors[0].msg}).`, true);
+    }
     return;
   }
-  setMessage("Checking with the service…");
+  const spec = state.form.get();
+  const seq = (state.checkSeq = (state.checkSeq || 0) + 1);
+  if (!quiet) setMessage("Checking with the service…");
+  $("validate-button").dataset.state = "checking";
   try {
-    await api.validate(state.form.get());
-    setMessage("The service accepts this spec: every field within its allowed range, the gravity file's degree, the ephemeris span and the cost limit checked (nothing was run).");
+    await api.validate(spec);
+    if (seq !== state.checkSeq) return;
+    state.form.clearErrors();
+    if (!quiet || state.refusedByCheck) setMessage("The service accepts this spec: every field within its allowed range, the gravity file's degree, the ephemeris span and the cost limit checked (nothing was run).");
+    state.refusedByCheck = false;
+    $("validate-button").dataset.state = "accepted";
   } catch (err) {
+    if (seq !== state.checkSeq) return;
     if (err instanceof ApiError && err.fieldErrors.length) {
-      const { placed, unplaced } = state.form.showServerErrors(err.fieldErrors);
+      const { placed, unplaced } = state.form.showServerErrors(err.fieldErrors, { focus: !quiet });
       setMessage(`The service would refuse it: ${[...placed, ...unplaced].map((e) => `${e.path}: ${e.msg}`).join("; ")}`, true);
+      state.refusedByCheck = true;
+      $("validate-button").dataset.state = "refused";
     } else {
-      setMessage(`Could not check with the service: ${err.message}`, true);
+      const cross = crossFieldErrors(spec);  // the service is unreachable: the rules the browser knows
+      if (cross.length) state.form.showGeneral(`${cross.length} rule${cross.length > 1 ? "s" : ""} broken:`, cross);
+      if (!quiet || cross.length) setMessage(`Could not check with the service (${err.message})${cross.length ? `; in the browser: ${cross.map((e) => `${e.path}: ${e.msg}`).join("; ")}` : ""}.`, true);
+      $("validate-button").dataset.state = "unreachable";
     }
   }
+}
+
+/** The dry run again shortly after the last edit (debounced), so a refusal shows while editing. */
+function scheduleCheck() {
+  clearTimeout(state.checkTimer);
+  state.checkTimer = setTimeout(() => check({ quiet: true }), CHECK_DEBOUNCE_MS);
 }
 
 async function cancel() {
@@ -438,7 +464,7 @@ function renderJobs(ids) {
       el("td", {}, el("span", { class: `badge ${status}`, text: status })),
       el("td", { class: "num", text: s ? `${fmt(100 * (s.progress || 0), 3)} %` : "—" }),
       el("td", { text: when(s?.created_at) }),
-      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 3)} s`,
+      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 4)} s`,
         title: s ? `run ${fmt(secs, 4)} s, queue wait ${fmt(times.queue_s, 3)} s, total ${fmt(times.total_s, 4)} s (${RUN_TIME_NOTE})` : "" }),
       el("td", { class: "num", text: id.slice(0, 12), title: id }),
       el("td", { class: "actions" },

@@ -86,7 +86,7 @@ export function watchLive(container, jobId, { spanS = 0, onReport } = {}) {
       onReport?.(live);
       if (live.histories?.t_s?.length) {
         await grow(live.histories);
-        liveLog().push({ id: jobId, next: live.next, samples: live.histories.t_s.length, t: performance.now(), status: live.status });
+        liveLog().push({ id: jobId, next: live.next, samples: live.histories.t_s.length, t: performance.now(), status: live.status, text: live.text, eta_s: live.eta_s });
         container.dataset.liveUpdates = String(Number(container.dataset.liveUpdates || 0) + 1);
       }
       since = live.next;

@@ -812,8 +812,8 @@ export class SpecForm {
     return null;
   }
 
-  /** Shows the service's 422 errors at the fields their ``loc`` names. */
-  showServerErrors(errors) {
+  /** Shows the service's 422 errors at the fields their ``loc`` names (``focus``: move to the first). */
+  showServerErrors(errors, { focus = true } = {}) {
     this.clearErrors();
     const unplaced = [];
     const placed = [];
@@ -829,7 +829,7 @@ export class SpecForm {
       }
     }
     this.showGeneral(`The service refused the spec (${errors.length} error${errors.length > 1 ? "s" : ""}).`, [...placed, ...unplaced]);
-    placed[0]?.field.focus();
+    if (focus) placed[0]?.field.focus();
     return { placed, unplaced };
   }
 

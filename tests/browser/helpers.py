@@ -84,3 +84,39 @@ CLIPPED_TEXT_JS = """id => {
 def clipped_texts(page, plot_id: str) -> list[str]:
     """Texts of a figure drawn (partly) outside its own box, i.e. cut off."""
     return page.evaluate(CLIPPED_TEXT_JS, plot_id)
+
+
+OVERLAPPING_AXIS_TEXT_JS = """() => {
+  // every visible figure: axis texts (tick labels, titles) overlapping another axis' texts, or lying
+  // on another subplot's plot area, measured from the DOM's bounding boxes
+  const out = [];
+  const hit = (a, b) => Math.min(a.right, b.right) - Math.max(a.left, b.left) > 1 && Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > 1;
+  for (const p of document.querySelectorAll('.js-plotly-plot')) {
+    if (!p.offsetParent || !p._fullLayout || !p._fullLayout._plots) continue;
+    const box = p.getBoundingClientRect();
+    const areas = Object.entries(p._fullLayout._plots).filter(([, sp]) => sp.xaxis && sp.yaxis && !sp.xaxis.overlaying).map(([name, sp]) => [name, {
+      left: box.left + sp.xaxis._offset, right: box.left + sp.xaxis._offset + sp.xaxis._length,
+      top: box.top + sp.yaxis._offset, bottom: box.top + sp.yaxis._offset + sp.yaxis._length }]);
+    const items = [];
+    for (const [name] of areas) {
+      const sp = p.querySelector('g.subplot.' + name);
+      if (sp) for (const t of sp.querySelectorAll('.xaxislayer-above text, .yaxislayer-above text')) items.push([name, t]);
+    }
+    for (const t of p.querySelectorAll('.infolayer text[class$="title"]')) {
+      const ax = t.getAttribute('class').replace('title', '');
+      const owner = areas.find(([name]) => (name.match(/^(x\\d*)(y\\d*)$/) || []).slice(1).includes(ax));
+      if (owner) items.push([owner[0], t]);
+    }
+    const boxes = items.map(([g, t]) => [g, t.textContent, t.getBoundingClientRect()]).filter(([, s, r]) => s.trim() && r.width > 0);
+    for (let i = 0; i < boxes.length; i++) {
+      for (let j = i + 1; j < boxes.length; j++) if (boxes[i][0] !== boxes[j][0] && hit(boxes[i][2], boxes[j][2])) out.push(p.id + ': "' + boxes[i][1] + '" overlaps "' + boxes[j][1] + '"');
+      for (const [name, area] of areas) if (name !== boxes[i][0] && hit(boxes[i][2], area)) out.push(p.id + ': "' + boxes[i][1] + '" lies on the plot area of ' + name);
+    }
+  }
+  return out;
+}"""
+
+
+def overlapping_axis_texts(page) -> list[str]:
+    """Axis labels of the shown figures that overlap another axis' labels or plot area."""
+    return page.evaluate(OVERLAPPING_AXIS_TEXT_JS)

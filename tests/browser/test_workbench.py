@@ -68,36 +68,47 @@ def test_field_search_finds_the_switching_latitude(editor):
     assert not visible(pg, "integrator.rtol") and visible(pg, "controller.weights.w3")
 
 
-def test_check_names_cross_field_and_server_only_rules(editor):
+def _checked(pg, path: str) -> str:
+    """Press Check and return the service's refusal shown at the field (or group) ``path``."""
+    pg.evaluate("document.querySelector('#validate-button').dataset.state = ''")
+    pg.click("#validate-button")
+    pg.wait_for_function("['refused', 'accepted'].includes(document.querySelector('#validate-button').dataset.state)")
+    assert "would refuse" in pg.inner_text("#run-message"), pg.inner_text("#run-message")
+    return pg.locator(f'[data-path="{path}"] > .field-error').first.inner_text()
+
+
+def test_check_reports_the_services_refusal_at_the_field(editor, server):
+    """Each case the issue found accepted by Check: now the service's dry run refuses it, at its field."""
     pg = editor.page
     pg.locator("#advanced-toggle").click()
+    pg.fill('input[name="gravity.degree"]', "200")           # passes the schema (≤ 400); LP165P stops at 165
+    assert "165" in _checked(pg, "gravity")
     pg.fill('input[name="gravity.degree"]', "10")
     pg.fill('input[name="gravity.order"]', "12")
-    pg.click("#validate-button")
-    assert "order 12 > degree 10" in field(pg, "gravity.order").locator(".field-error").inner_text()
+    assert "order 12 exceeds degree 10" in _checked(pg, "gravity")
     pg.fill('input[name="gravity.order"]', "10")
-    pg.fill('input[name="initial.elements.e"]', "0.1")   # periapsis 1653.66 km: below the surface
-    pg.click("#validate-button")
-    assert "below the lunar surface" in pg.locator('.group[data-path="initial.elements"] > .field-error').inner_text()
+    pg.fill('input[name="initial.elements.e"]', "0.1")       # periapsis 1653.66 km: below the surface
+    assert "below the lunar surface" in _checked(pg, "initial.elements")
     pg.fill('input[name="initial.elements.e"]', "0.0013")
-    pg.fill('input[name="epoch"]', "2060-01-01T00:00:00Z")
-    pg.click("#validate-button")
-    assert "1900..2049" in field(pg, "epoch").locator(".field-error").inner_text()
+    pg.fill('input[name="epoch"]', "2060-01-01T00:00:00Z")   # beyond DE421
+    assert "1900..2049" in _checked(pg, "epoch")
     pg.fill('input[name="epoch"]', "2007-03-01T00:00:00Z")
-    pg.fill('input[name="duration_days"]', "3000")     # 3000 d × 10² × 10 = 3e6 day·degree²
-    pg.click("#validate-button")
-    assert "day·degree²" in field(pg, "duration_days").locator(".field-error").inner_text()
-    editor.shot("wb_03a_check_cost")
+    pg.fill('input[name="duration_days"]', "3000")           # over the sample and cost limits
+    assert "duration_days = 3000" in _checked(pg, "output_step_s")
+    editor.shot("wb_03a_check_server")
+    pg.fill('input[name="output_step_s"]', "3000")           # 3000 d × 10² × 10 = 3e6 > the cost budget
+    assert "day" in _checked(pg, "duration_days")
+    editor.shot("wb_03b_check_cost")
+    # the same answers as the endpoint gives (the page shows the service's words, not its own)
+    spec = pg.evaluate("window.orbitdeck.state.form.get()")
+    detail = httpx.post(f"{server}/api/jobs/validate", json=spec).json()["detail"]
+    assert detail[0]["msg"] in pg.locator(f'[data-path="{detail[0]["loc"]}"] > .field-error').first.inner_text()
     pg.fill('input[name="duration_days"]', "0.03")
+    pg.fill('input[name="output_step_s"]', "30")
+    pg.evaluate("document.querySelector('#validate-button').dataset.state = ''")
     pg.click("#validate-button")
     pg.wait_for_function("document.querySelector('#run-message').textContent.includes('service accepts')")
-    # what only the service knows: degree 200 passes the schema (≤ 400) but LP165P stops at 165 — the dry run says so
-    pg.fill('input[name="gravity.degree"]', "200")
-    pg.click("#validate-button")
-    pg.wait_for_function("document.querySelector('#run-message').textContent.includes('would refuse')")
-    assert "gravity" in pg.inner_text("#run-message") and "165" in pg.inner_text("#run-message")
-    editor.shot("wb_03b_check_server")
-    pg.fill('input[name="gravity.degree"]', "10")
+    assert pg.locator("#spec-form .field-error:not(:empty)").count() == 0
     pg.locator("#advanced-toggle").click()
 
 
