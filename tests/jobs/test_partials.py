@@ -75,7 +75,7 @@ def test_envelope_keeps_every_columns_extrema():
     stride = keep_indices(n, 5000)
     assert np.abs(z[stride]).max() < 250.0
     kept = keep_indices(n, 5000, cols)
-    assert len(kept) <= 5000 and kept[0] == 0 and kept[-1] == n - 1
+    assert len(kept) == 5000 and kept[0] == 0 and kept[-1] == n - 1
     assert np.abs(z[kept]).max() == np.abs(z).max() and z[kept].min() == z.min()
     assert np.all(np.diff(kept) > 0)
 

@@ -111,7 +111,7 @@ def envelope_indices(columns, buckets: int) -> np.ndarray:
 
 
 def keep_indices(n: int, max_points: int, columns=None) -> np.ndarray:
-    """At most ``max_points`` sample indices, first and last kept; all of them if n <= max_points.
+    """``max_points`` sample indices (first and last kept); all of them if n <= max_points.
 
     Without ``columns``: evenly spread. With ``columns`` (the series, one row per sample): half the
     budget evenly spread, the other half the per-bucket minimum and maximum of every column
@@ -128,7 +128,16 @@ def keep_indices(n: int, max_points: int, columns=None) -> np.ndarray:
         extrema = envelope_indices(columns, 1)[:extrema_budget]
     else:
         extrema = envelope_indices(columns, buckets)
-    return np.union1d(_stride_indices(n, max_points - len(extrema)), extrema)[:max_points]
+    # evenly spread rows for the rest of the budget, topped up where they coincide with an extremum
+    count = max_points - len(extrema)
+    idx = np.union1d(_stride_indices(n, count), extrema)
+    while len(idx) < max_points and count < n:
+        count += max_points - len(idx)
+        idx = np.union1d(_stride_indices(n, count), extrema)
+    if len(idx) > max_points:  # one top-up too many: drop evenly spread rows, never an end or an extremum
+        spare = np.setdiff1d(idx, np.union1d(extrema, [0, n - 1]))
+        idx = np.setdiff1d(idx, spare[np.round(np.linspace(0, len(spare) - 1, len(idx) - max_points)).astype(np.int64)])
+    return idx
 
 
 def downsample(result: dict, max_points: int) -> dict:
