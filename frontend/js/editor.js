@@ -6,6 +6,7 @@ import { api, urls, ApiError } from "./api.js";
 import { SpecForm, el } from "./schema_form.js";
 import { jobIds, sweepIds, watchJob, when, runTimes, RUN_TIME_NOTE, ACTIVE } from "./jobs.js";
 import { loadResult, showError, warmUpPlotly, PLOT_POINTS } from "./results_view.js";
+import { purgePlots } from "./plots.js";
 import { showScene, clearScene } from "./viewer3d.js";
 import { availableQuantities, drawCompare, scalarTable, scalarLabel, QUANTITIES, SCALARS, SCALAR_GROUPS } from "./compare.js";
 import { fmt } from "./units.js";
@@ -242,6 +243,8 @@ function follow(id, label, spec = null) {
   // the run's histories grow in the results panel while it runs (the finished result replaces them)
   state.shown = id;
   showResultHead(id, { id, status: "running", name: label, kind: spec?.kind });
+  purgePlots($("result-body"));
+  delete $("result-body").dataset.rendered;  // set again when this job's result is drawn
   $("result-body").replaceChildren(el("p", { class: "empty", text: "Waiting for the first samples of the run…" }));
   if ($("panel-preview").hidden === false) selectTab("tab-results");
   state.live = watchLive($("result-body"), id, {
