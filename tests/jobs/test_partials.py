@@ -95,3 +95,15 @@ def test_file_and_memory_decimation_agree(tmp_path):
     assert from_file["t_s"] == in_memory["t_s"] == again["t_s"]
     assert max(r[0] for r in from_file["r_rel_m"]) == pytest.approx(x.max())
     assert (files.folder("abc123") / "kept-1000.npy").exists()
+
+
+def test_an_unwritable_results_folder_only_loses_the_live_histories(tmp_path):
+    blocked = tmp_path / "file"
+    blocked.write_text("not a folder")
+    seen = []
+    recorder = partials.PartialRecorder(lambda f, m="": seen.append(f), blocked, "job-x")
+    recorder.phase("loading kernels")
+    recorder.partial({"t_s": np.arange(3.0)})
+    recorder(0.5, "half")
+    recorder.close()
+    assert seen == [0.5] and partials.read_partial(blocked, "job-x")["histories"] is None

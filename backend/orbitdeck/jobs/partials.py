@@ -54,9 +54,11 @@ class PartialRecorder:
     def __init__(self, progress: Callable[[float, str], None], results_root: Path | str, job_id: str):
         self.progress = progress
         self.path = partial_path(results_root, job_id)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        # a re-run of a recovered job starts afresh
-        self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        try:  # a re-run of a recovered job starts afresh; no writable folder: the job runs without live histories
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        except OSError:
+            self.fd = None
         self.chunks = 0
         self.computing = False
         self.fraction, self.message = 0.0, ""
@@ -69,8 +71,12 @@ class PartialRecorder:
         self.progress(fraction, message)
 
     def _line(self, record: dict) -> None:
-        if self.fd is not None:
+        if self.fd is None:
+            return
+        try:
             os.write(self.fd, orjson.dumps(record, option=orjson.OPT_SERIALIZE_NUMPY) + b"\n")
+        except OSError:  # disk full: the live histories stop, the job goes on
+            self.close(remove=True)
 
     def phase(self, name: str) -> None:
         """A named phase of the run ("loading kernels", "computing", "writing result")."""
@@ -78,7 +84,7 @@ class PartialRecorder:
 
     def partial(self, histories: dict) -> None:
         """One chunk of samples in result units (``t_s`` plus histories of the same length)."""
-        if not len(histories.get("t_s", ())):
+        if self.fd is None or not len(histories.get("t_s", ())):
             return
         self._line({"chunk": self.chunks, "wall": time.time(), "fraction": self.fraction, "message": self.message,
                     **_plain(histories)})
@@ -89,7 +95,10 @@ class PartialRecorder:
             os.close(self.fd)
             self.fd = None
         if remove:
-            self.path.unlink(missing_ok=True)
+            try:
+                self.path.unlink(missing_ok=True)
+            except OSError:
+                pass
 
 
 class _Converting:
@@ -181,7 +190,7 @@ def read_partial(results_root: Path | str, job_id: str, since: int = 0) -> dict:
     path = partial_path(results_root, job_id)
     try:
         data = path.read_bytes()
-    except FileNotFoundError:
+    except OSError:  # none yet (or no readable folder): nothing to show
         return empty_partial(since)
     lines = data.split(b"\n")[:-1]   # the last piece has no newline yet (or is empty)
     phases, chunks, total, latest = [], [], 0, None
