@@ -107,3 +107,18 @@ def test_an_unwritable_results_folder_only_loses_the_live_histories(tmp_path):
     recorder(0.5, "half")
     recorder.close()
     assert seen == [0.5] and partials.read_partial(blocked, "job-x")["histories"] is None
+
+
+def test_start_up_removes_only_stale_partial_files(tmp_path):
+    import os
+    import time
+
+    files = ResultFiles(tmp_path)
+    (tmp_path / "partial").mkdir()
+    dead, live = tmp_path / "partial" / "dead.jsonl", tmp_path / "partial" / "live.jsonl"
+    dead.write_text("{}\n")
+    live.write_text("{}\n")
+    old = time.time() - 2 * 86400
+    os.utime(dead, (old, old))
+    assert files.remove_partial_writes() == 1
+    assert not dead.exists() and live.exists()

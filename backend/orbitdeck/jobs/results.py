@@ -18,6 +18,7 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import time
 import unicodedata
 import uuid
 from pathlib import Path
@@ -27,6 +28,7 @@ import numpy as np
 import orjson
 
 _JSON_OPTS = orjson.OPT_SERIALIZE_NUMPY | orjson.OPT_NON_STR_KEYS
+STALE_PARTIAL_S = 86400.0
 
 
 # ---- text that leaves the server -----------------------------------------------------------
@@ -184,6 +186,16 @@ class ResultFiles:
         for tmp in self.root.glob("*/.*.tmp-*"):
             shutil.rmtree(tmp, ignore_errors=True)
             count += 1
+        # live histories (jobs/partials.py) of workers that died: untouched for a day (a running job appends
+        # every few seconds, so another replica's running job is never caught)
+        now = time.time()
+        for stale in self.root.glob("partial/*.jsonl"):
+            try:
+                if now - stale.stat().st_mtime > STALE_PARTIAL_S:
+                    stale.unlink()
+                    count += 1
+            except OSError:
+                pass
         return count
 
     def folder(self, key: str) -> Path:
