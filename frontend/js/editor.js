@@ -4,15 +4,17 @@
 import { offerOemFor } from "./exports.js";
 import { api, urls, ApiError } from "./api.js";
 import { SpecForm, el } from "./schema_form.js";
-import { jobIds, sweepIds, watchJob, when, runSeconds, ACTIVE } from "./jobs.js";
+import { jobIds, sweepIds, watchJob, when, runTimes, RUN_TIME_NOTE, ACTIVE } from "./jobs.js";
 import { loadResult, showError, warmUpPlotly, PLOT_POINTS } from "./results_view.js";
+import { purgePlots } from "./plots.js";
 import { showScene, clearScene } from "./viewer3d.js";
 import { availableQuantities, drawCompare, scalarTable, scalarLabel, QUANTITIES, SCALARS, SCALAR_GROUPS } from "./compare.js";
 import { fmt } from "./units.js";
 import { drawPreview } from "./preview.js";
 import { thrusterChoices, couplePropulsion } from "./propulsion_editor.js";
-import { deriveName, fallbackName, distinctLabels } from "./naming.js";
+import { deriveName, fallbackName, distinctLabels, overlayLabels } from "./naming.js";
 import { FormTools } from "./form_tools.js";
+import { watchLive } from "./live_plots.js";
 
 const $ = (id) => document.getElementById(id);
 const META_KEYS = ["title", "source", "notes"];
@@ -22,6 +24,7 @@ const START_PRESET = "thesis-table-5.1-node-only";  // the thesis polar orbit, n
 const SAVED_KEY = "orbitdeck.saved";
 export const FORK_KEY = "orbitdeck.fork";
 const COMPARE_POINTS = 2000;
+const CHECK_DEBOUNCE_MS = 800;  // the service's dry run this long after the last edit
 
 const state = {
   form: null, presets: [], current: null, watcher: null, statuses: new Map(), pendingScene: null,
@@ -121,7 +124,7 @@ function afterRender() {
   input?.addEventListener("input", () => { state.nameEdited = input.value.trim() !== ""; if (!state.nameEdited) syncName(); });
 }
 
-function formChanged() { syncName(); saveDraft(); schedulePreview(); }
+function formChanged() { syncName(); saveDraft(); schedulePreview(); scheduleCheck(); }
 
 function saveDraft() {
   try { localStorage.setItem(DRAFT_KEY, JSON.stringify(state.form.get())); } catch { /* storage full or off */ }
@@ -199,11 +202,16 @@ async function run() {
   $("run-button").textContent = "Submitting…";
   setMessage("Submitting…");
   try {
-    const accepted = await api.submit(spec);
+    // one Idempotency-Key per press of Run: a retry after a lost answer returns the job the first request made
+    const idemKey = crypto.randomUUID ? crypto.randomUUID() : `${Date.now()}-${Math.random().toString(36).slice(2)}`;
+    const accepted = await api.submit(spec, idemKey).catch((err) => {
+      if (err instanceof ApiError && err.status === 0) return api.submit(spec, idemKey);
+      throw err;
+    });
     jobIds.add(accepted.id);
     state.lastSubmit = { key, t: performance.now(), id: accepted.id };
     setMessage(`Job ${accepted.id} queued.`);
-    follow(accepted.id, spec.name);
+    follow(accepted.id, spec.name, spec);
     refreshJobs();
   } catch (err) {
     if (err instanceof ApiError && err.fieldErrors.length) {
@@ -219,18 +227,37 @@ async function run() {
   }
 }
 
-function follow(id, label) {
+function follow(id, label, spec = null) {
   state.watcher?.stop?.();
+  state.live?.stop();
   state.current = id;
+  state.liveText = "";
   $("cancel-button").disabled = false;
   setProgress(0, "queued");
   const watcher = watchJob(id, (s) => {
     if (state.current !== id) return;
-    if (typeof s.progress === "number") setProgress(s.progress, s.status);
-    if (s.status) setMessage(`${label}: ${s.status}${s.message ? ` — ${s.message}` : ""}`);
+    if (typeof s.progress === "number" && !(ACTIVE.has(s.status) && state.liveText)) setProgress(s.progress, s.status);
+    if (s.status) setMessage(`${label}: ${s.status}${state.liveText && ACTIVE.has(s.status) ? ` — ${state.liveText}` : s.message ? ` — ${s.message}` : ""}`);
   });
   state.watcher = watcher;
+  // the run's histories grow in the results panel while it runs (the finished result replaces them)
+  state.shown = id;
+  showResultHead(id, { id, status: "running", name: label, kind: spec?.kind });
+  purgePlots($("result-body"));
+  delete $("result-body").dataset.rendered;  // set again when this job's result is drawn
+  $("result-body").replaceChildren(el("p", { class: "empty", text: "Waiting for the first samples of the run…" }));
+  if ($("panel-preview").hidden === false) selectTab("tab-results");
+  state.live = watchLive($("result-body"), id, {
+    spanS: spanSeconds(spec),
+    onReport: (live) => {
+      if (state.current !== id || !ACTIVE.has(live.status)) return;
+      state.liveText = liveText(live);
+      setProgress(live.progress || 0, live.status);
+      setMessage(`${label}: ${live.status} — ${state.liveText}`);
+    },
+  });
   watcher.then(async (final) => {
+    state.live?.stop();
     if (state.current !== id) return;
     $("cancel-button").disabled = true;
     refreshJobs();
@@ -247,6 +274,21 @@ function follow(id, label) {
       selectTab("tab-results");
     }
   });
+}
+
+/** The simulated span of a spec [s] (lunar kinds: duration_days; formation: duration_s). */
+function spanSeconds(spec) {
+  if (typeof spec?.duration_days === "number") return spec.duration_days * 86400;
+  if (typeof spec?.duration_s === "number") return spec.duration_s;
+  return 0;
+}
+
+/** "computing: arc 12 of ≈ 40 · 3.2 s so far · ETA ≈ 9 s" from an answer of the partial route. */
+function liveText(live) {
+  const parts = [live.text || live.status];
+  if (typeof live.computing_s === "number") parts.push(`${fmt(live.computing_s, 2)} s computing so far`);
+  if (typeof live.eta_s === "number") parts.push(`ETA ≈ ${fmt(Math.max(1, live.eta_s), 2)} s`);
+  return parts.join(" · ");
 }
 
 // Check: the schema's ranges and the cross-field rules in the browser first (instant, at the field), then
@@ -274,28 +316,53 @@ function crossFieldErrors(spec) {
   return out;
 }
 
-async function check() {
+/**
+ * Check: the schema's ranges in the browser (instant, at the field), then the service's dry run
+ * (POST /api/jobs/validate: everything a submission checks — the gravity file's degree, the
+ * ephemeris span, the cost guard, the physical rules), whose refusals are shown at their fields.
+ * The browser's own cross-field rules stand in only when the service cannot be asked.
+ * ``quiet``: the debounced check while editing (no focus moves, no message unless refused).
+ */
+async function check({ quiet = false } = {}) {
   const errors = state.form.validate();
-  const cross = errors.length ? [] : crossFieldErrors(state.form.get());
-  const all = [...errors, ...cross];
-  if (all.length) {
-    all[0].field?.focus();
-    if (cross.length) state.form.showGeneral(`${cross.length} rule${cross.length > 1 ? "s" : ""} broken:`, cross);
-    setMessage(`${all.length} field${all.length > 1 ? "s need" : " needs"} attention (${all[0].path}: ${all[0].msg}).`, true);
+  if (errors.length) {
+    if (!quiet) {
+      errors[0].field?.focus();
+      setMessage(`${errors.length} field${errors.length > 1 ? "s need" : " needs"} attention (${errors[0].path}: ${errors[0].msg}).`, true);
+    }
     return;
   }
-  setMessage("Checking with the service…");
+  const spec = state.form.get();
+  const seq = (state.checkSeq = (state.checkSeq || 0) + 1);
+  if (!quiet) setMessage("Checking with the service…");
+  $("validate-button").dataset.state = "checking";
   try {
-    await api.validate(state.form.get());
-    setMessage("The service accepts this spec: every field within its allowed range, the gravity file's degree, the ephemeris span and the cost limit checked (nothing was run).");
+    await api.validate(spec);
+    if (seq !== state.checkSeq) return;
+    state.form.clearErrors();
+    if (!quiet || state.refusedByCheck) setMessage("The service accepts this spec: every field within its allowed range, the gravity file's degree, the ephemeris span and the cost limit checked (nothing was run).");
+    state.refusedByCheck = false;
+    $("validate-button").dataset.state = "accepted";
   } catch (err) {
+    if (seq !== state.checkSeq) return;
     if (err instanceof ApiError && err.fieldErrors.length) {
-      const { placed, unplaced } = state.form.showServerErrors(err.fieldErrors);
+      const { placed, unplaced } = state.form.showServerErrors(err.fieldErrors, { focus: !quiet });
       setMessage(`The service would refuse it: ${[...placed, ...unplaced].map((e) => `${e.path}: ${e.msg}`).join("; ")}`, true);
+      state.refusedByCheck = true;
+      $("validate-button").dataset.state = "refused";
     } else {
-      setMessage(`Could not check with the service: ${err.message}`, true);
+      const cross = crossFieldErrors(spec);  // the service is unreachable: the rules the browser knows
+      if (cross.length) state.form.showGeneral(`${cross.length} rule${cross.length > 1 ? "s" : ""} broken:`, cross);
+      if (!quiet || cross.length) setMessage(`Could not check with the service (${err.message})${cross.length ? `; in the browser: ${cross.map((e) => `${e.path}: ${e.msg}`).join("; ")}` : ""}.`, true);
+      $("validate-button").dataset.state = "unreachable";
     }
   }
+}
+
+/** The dry run again shortly after the last edit (debounced), so a refusal shows while editing. */
+function scheduleCheck() {
+  clearTimeout(state.checkTimer);
+  state.checkTimer = setTimeout(() => check({ quiet: true }), CHECK_DEBOUNCE_MS);
 }
 
 async function cancel() {
@@ -392,14 +459,16 @@ function renderJobs(ids) {
   const rows = ids.map((id) => {
     const s = state.statuses.get(id);
     const status = s?.status || "unknown";
-    const secs = s ? runSeconds(s) : null;
+    const times = s ? runTimes(s) : {};
+    const secs = times.run_s ?? null;
     return el("tr", { class: id === state.shown ? "selected" : "" },
       el("td", {}, el("button", { type: "button", class: "link", text: jobLabel(s, id), onclick: () => openResult(id) })),
       el("td", { text: s?.kind || "—" }),
       el("td", {}, el("span", { class: `badge ${status}`, text: status })),
       el("td", { class: "num", text: s ? `${fmt(100 * (s.progress || 0), 3)} %` : "—" }),
       el("td", { text: when(s?.created_at) }),
-      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 3)} s` }),
+      el("td", { class: "num", text: secs === null ? "—" : `${fmt(secs, 4)} s`,
+        title: s ? `run ${fmt(secs, 4)} s, queue wait ${fmt(times.queue_s, 3)} s, total ${fmt(times.total_s, 4)} s (${RUN_TIME_NOTE})` : "" }),
       el("td", { class: "num", text: id.slice(0, 12), title: id }),
       el("td", { class: "actions" },
         s && ACTIVE.has(status) ? el("button", { type: "button", class: "small danger", text: "Cancel", onclick: async () => { await api.cancel(id).catch(() => {}); refreshJobs(); } }) : null,
@@ -456,10 +525,13 @@ async function compare() {
       }
     } else {
       const ids = [...state.compareSelection];
-      const labels = distinctLabels(ids.map((id) => ({ id, label: jobLabel(state.statuses.get(id), id) })));
+      const refusal = mixedKinds(ids.map((id) => ({ id, kind: state.statuses.get(id)?.kind, label: jobLabel(state.statuses.get(id), id) })));
+      if (refusal) { msg.textContent = refusal; msg.classList.add("error"); $("compare-card").hidden = true; return; }
+      const labels = overlayLabels(ids.map((id) => ({ id, label: jobLabel(state.statuses.get(id), id), spec: state.statuses.get(id)?.spec })));
       for (let k = 0; k < ids.length; k++) entries.push({ label: labels[k], result: await cachedResult(ids[k]) });
     }
   } catch (err) { msg.textContent = `Could not load: ${err.message}`; return; }
+  msg.classList.remove("error");
   if (!entries.length) { msg.textContent = sweepId ? "No finished jobs in this sweep yet." : "Tick at least one finished job (or choose a sweep)."; return; }
   const qs = availableQuantities(entries.map((e) => e.result));
   const qSel = $("compare-quantity");
@@ -472,7 +544,21 @@ async function compare() {
   $("compare-title").textContent = `${QUANTITIES[qSel.value].label} — ${entries.length} job${entries.length > 1 ? "s" : ""}${sweepId ? ` of sweep ${sweepId.slice(0, 12)}; right: ${scalarLabel($("compare-scalar").value)} vs ${paramLabel}` : ""}`;
   await drawCompare($("compare-plot"), entries, qSel.value, { paramLabel, scalar: $("compare-scalar").value });
   $("compare-table").replaceChildren(scalarTable(entries));
-  msg.textContent = `${entries.length} job${entries.length > 1 ? "s" : ""} overlaid.`;
+  const without = entries.filter((e) => !Array.isArray(QUANTITIES[qSel.value].get(e.result)));
+  const drawn = entries.length - without.length;
+  msg.textContent = `${drawn} job${drawn !== 1 ? "s" : ""} overlaid.` + (without.length ? ` Not drawn (no ${QUANTITIES[qSel.value].label} in their results): ${without.map((e) => e.label).join("; ")}.` : "");
+}
+
+/** The families whose histories can share an axis: lunar orbits (propagate, control) and formations (relative motion). */
+const FAMILY = { propagate: "lunar orbit", control: "lunar orbit", formation: "formation" };
+
+/** A message refusing an overlay that mixes families, or null. */
+function mixedKinds(items) {
+  const groups = new Map();
+  for (const it of items) { const f = FAMILY[it.kind] || it.kind || "unknown"; if (!groups.has(f)) groups.set(f, []); groups.get(f).push(it.label); }
+  if (groups.size < 2) return null;
+  const parts = [...groups].map(([f, labels]) => `${labels.length} ${f} job${labels.length > 1 ? "s" : ""} (${labels.join("; ")})`);
+  return `Not overlaid: ${parts.join(" and ")} share no history (a formation's relative motion in m against a lunar orbit's elements). Tick jobs of one kind.`;
 }
 
 /** "controller.weights.w3 [–]": a swept path with its unit, as the sweep picker names it. */
@@ -625,6 +711,11 @@ function wire() {
     if ((ev.ctrlKey || ev.metaKey) && ev.key === "Enter") { ev.preventDefault(); run(); }
   });
   $("spec-form").addEventListener("submit", (ev) => { ev.preventDefault(); run(); });
+  // a #job=… link pasted into this open tab opens that job (the address bar changes only the hash)
+  window.addEventListener("hashchange", () => {
+    const m = location.hash.match(/job=([\w-]+)/);
+    if (m && m[1] !== state.shown && state.form) openResult(m[1]);
+  });
   wireTabs();
 }
 
@@ -682,7 +773,7 @@ async function start() {
   if (m) openResult(m[1]);
   else selectTab("tab-preview");  // nothing to show yet: the orbit being edited
   const active = ids.find((id) => ACTIVE.has(state.statuses.get(id)?.status));
-  if (active) follow(active, jobLabel(state.statuses.get(active), active));
+  if (active) follow(active, jobLabel(state.statuses.get(active), active), state.statuses.get(active)?.spec);
   document.body.dataset.ready = "true";
 }
 

@@ -83,11 +83,28 @@ def accepted(job: dict) -> dict:
 async def submit_job(
     request: Request,
     cache: bool = Query(True, description="serve an identical earlier spec's result from the cache"),
+    idempotency_key: str | None = Header(None, description="a retried request with the same key returns the first job"),
     service: JobService = Depends(get_service),
 ):
-    """Body: a job spec (see ``GET /api/schema``). Returns at once; poll ``status_url``."""
+    """Body: a job spec (see ``GET /api/schema``). Returns at once; poll ``status_url``. With an
+    ``Idempotency-Key`` header, a repeat of the request (a retry, a double click) gets the job the
+    first one created (status 200 instead of 202)."""
     data = await read_json_body(request)
-    job = await run_in_threadpool(service.submit, data, cache)
+    if idempotency_key is None:
+        job = await run_in_threadpool(service.submit, data, cache)
+        return JSONResponse(accepted(job), status_code=202)
+    from orbitdeck.api.idempotency import IdempotencyKeys
+
+    keys = IdempotencyKeys(service.results.root)
+    first = await run_in_threadpool(keys.claim, idempotency_key, await request.body())
+    if first is not None:
+        return JSONResponse(accepted(service.status(first)), status_code=200)
+    try:
+        job = await run_in_threadpool(service.submit, data, cache)
+    except BaseException:
+        keys.release(idempotency_key)
+        raise
+    keys.record(idempotency_key, job["id"])
     return JSONResponse(accepted(job), status_code=202)
 
 
@@ -161,6 +178,34 @@ def cancel_job(job_id: str, service: JobService = Depends(get_service)):
     """Queued: cancelled at once. Running: the job is stopped (its worker process killed if it
     does not stop within a second); the response comes when it has."""
     return service.cancel(job_id)
+
+
+@router.get(
+    "/{job_id}/partial",
+    responses=ERRORS_404,
+    summary="A running job's histories so far (chunks from ?since=k), its phase and ETA",
+)
+def job_partial(
+    job_id: str,
+    since: int = Query(0, ge=0, le=10_000_000, description="first chunk wanted (the previous answer's next)"),
+    service: JobService = Depends(get_service),
+):
+    """``{status, progress, next, chunks, histories, phase, text, eta_s, computing_s}``: ``histories``
+    holds the samples of chunks ``since`` … ``next - 1`` in the result's keys and units (``t_s``,
+    ``elements``, ``thrust_N``, …), or null; poll again with ``since=next`` until the status is final,
+    then fetch the result."""
+    from orbitdeck.jobs import partials
+
+    job = service.status(job_id)
+    live = partials.read_partial(service.results.root, job_id, since) if job["status"] == "running" else \
+        partials.empty_partial(since)
+    # the newest chunk's progress is fresher than the store's (written every PROGRESS_STORE_INTERVAL_S)
+    fraction = live["fraction"] if live["fraction"] is not None else float(job.get("progress") or 0.0)
+    message = live["message"] if live["message"] is not None else job.get("message") or ""
+    report = partials.progress_report(live, job["status"], fraction, message)
+    body = {"status": job["status"], "progress": fraction, "message": message,
+            **{k: live[k] for k in ("next", "chunks", "histories")}, **report}
+    return Response(orjson.dumps(body), media_type="application/json")
 
 
 def _sse(event: str, data: dict) -> bytes:
