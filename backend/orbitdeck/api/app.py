@@ -17,7 +17,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.openapi.utils import get_openapi
 from fastapi.responses import JSONResponse
 
-from orbitdeck.api.routes import docs, exports, health, jobs, presets, share, sweeps
+from orbitdeck.api.routes import docs, exports, health, jobs, presets, share, sweeps, trades
 from orbitdeck.api.security import GuardMiddleware, SecurityHeadersMiddleware
 from orbitdeck.api.settings import Settings, get_settings
 from orbitdeck.execution.dask_executor import DaskExecutor
@@ -27,6 +27,7 @@ from orbitdeck.jobs.results import ResultFiles
 from orbitdeck.execution.service import JobNotFound, JobService, QueueFull, ResultGone, ResultNotReady
 from orbitdeck.jobs.specs import SpecError, spec_json_schema
 from orbitdeck.execution.store import JobStore
+from orbitdeck.execution.studies import StudyService
 from orbitdeck.execution.sweeps import SweepRequest
 
 log = logging.getLogger("orbitdeck.api")
@@ -124,10 +125,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         service = build_service(settings)
         app.state.service = service
         service.start()
+        app.state.studies = StudyService(service)   # trade maps and inverse designs (execution/studies.py)
+        app.state.studies.start()
         log.info("orbitdeck service started: %s", service.executor.describe())
         try:
             yield
         finally:
+            app.state.studies.stop()
             service.stop()
             from orbitdeck.api import offload
 
@@ -143,7 +147,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     )
     app.state.settings = settings
     _install_error_handlers(app)
-    for module in (health, presets, jobs, sweeps, share, exports, docs):
+    for module in (health, presets, jobs, sweeps, trades, share, exports, docs):
         app.include_router(module.router)
     try:
         from orbitdeck.api.routes.pages import router as pages_router
