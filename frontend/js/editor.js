@@ -683,6 +683,7 @@ async function start() {
   else selectTab("tab-preview");  // nothing to show yet: the orbit being edited
   const active = ids.find((id) => ACTIVE.has(state.statuses.get(id)?.status));
   if (active) follow(active, jobLabel(state.statuses.get(active), active));
+  window.orbitdeck = Object.assign(window.orbitdeck || {}, { currentSpec: () => state.form.get(), openJob: (id) => openResult(id) });
   document.body.dataset.ready = "true";
 }
 

@@ -94,7 +94,7 @@ class StudyStore:
     def create(self, kind: str, name: str | None, request: dict, state: dict, status: str = "queued") -> str:
         sid = new_job_id()
         row = StudyRow(id=sid, kind=kind, name=name, status=status, progress=1.0 if status == "succeeded" else 0.0,
-                       message=status, created_at=_now(), finished_at=_now() if status in FINISHED else None,
+                       message=state.get("outcome_text", status), created_at=_now(), finished_at=_now() if status in FINISHED else None,
                        request_json=json.dumps(request), state_json=json.dumps(state), cancel_requested=False)
         with self._session.begin() as s:
             s.add(row)
