@@ -48,6 +48,11 @@ function build(panel) {
     el("option", { value: "altitude-inclination", text: "altitude × inclination floor (analytic, instant)" }));
   panel.replaceChildren(
     el("div", { class: "panel-section" },
+      el("h3", { text: "Ready studies" }),
+      el("div", { class: "row" }, el("select", { id: "study-preset", class: "grow", "aria-label": "Design-space preset" }),
+        el("button", { type: "button", id: "study-preset-run", text: "Run preset", onclick: runPreset })),
+      el("div", { class: "run-message", id: "study-preset-notes", text: "" })),
+    el("div", { class: "panel-section" },
       el("h3", { text: "Trade map" }),
       el("div", { class: "trade-form" }, el("label", { class: "trade-field" }, el("span", { text: "map" }), mapSel),
         field("trade-masses", "masses [kg]", "300, 600, 1000, 2000"),
@@ -74,6 +79,25 @@ function build(panel) {
     el("div", { class: "figure-card" }, el("header", {}, el("h3", { id: "trade-title", text: "No map yet" })),
       el("div", { class: "plot", id: "trade-plot", style: "min-height:420px" })),
     el("div", { id: "trade-table", class: "table-scroll" }));
+}
+
+async function fillPresets() {
+  const list = await getJson("/api/design-space/presets").catch(() => []);
+  state.presets = new Map(list.map((p) => [p.name, p]));
+  const sel = $("study-preset");
+  sel.replaceChildren(...list.map((p) => el("option", { value: p.name, text: `${p.name} — ${p.title}` })));
+  const note = () => { $("study-preset-notes").textContent = state.presets.get(sel.value)?.notes || ""; };
+  sel.addEventListener("change", note);
+  note();
+}
+
+async function runPreset() {
+  const p = state.presets?.get($("study-preset").value);
+  if (!p) return;
+  try {
+    const s = await post(p.kind === "design" ? "/api/designs" : "/api/trades", p.request);
+    follow(p.kind, s.id);
+  } catch (err) { status(`Refused: ${err.message}`, true); }
 }
 
 function baseSpec() {
@@ -246,6 +270,7 @@ function table(kind, st) {
 const panel = $("trade-root");
 if (panel) {
   build(panel);
+  fillPresets();
   const m = location.hash.match(/(trade|design)=([\w-]+)/);
   if (m) follow(m[1], m[2]);
   window.orbitdeck = Object.assign(window.orbitdeck || {}, { followStudy: follow });

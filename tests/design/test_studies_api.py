@@ -247,3 +247,31 @@ def test_design_without_a_thruster_or_with_unknown_variables_is_refused(client):
     no_prop.pop("propulsion")
     r = client.post("/api/designs", json=design(no_prop))
     assert r.status_code == 422 and "propulsion" in r.json()["detail"][0]["msg"]
+
+
+# ---- presets (data/presets/design-space), reduced -----------------------------------------------------
+def test_design_space_presets_are_served_and_run_reduced(client):
+    presets = {p["name"]: p for p in client.get("/api/design-space/presets").json()}
+    assert set(presets) >= {"trade-mass-thruster-thesis", "trade-inclination-thrust-thesis", "design-thesis-nasa-457m"}
+    mass = presets["trade-mass-thruster-thesis"]["request"]
+    assert mass["base"]["initial"]["elements"]["a_km"] == 1837.4            # the thesis orbit
+    mass = {**mass, "masses_kg": [150.0, 2000.0], "thrusters": mass["thrusters"][:2],
+            "base": {**mass["base"], "duration_days": 0.1}}
+    incl = presets["trade-inclination-thrust-thesis"]["request"]
+    incl = {**incl, "numeric_inclinations_deg": [90.0], "numeric_duration_days": 0.1}
+    des = presets["design-thesis-nasa-457m"]["request"]
+    assert des["base"]["propulsion"]["thruster"] == "NASA-457M" and set(des["variables"]) == {"w3", "switch_latitude_deg"}
+    des = {**des, "requirements": {**des["requirements"], "duration_days": 0.25}, "scan_points": 3, "max_trials": 9}
+    ids = [("trade", client.post("/api/trades", json=mass).json()["id"]),
+           ("trade", client.post("/api/trades", json=incl).json()["id"]),
+           ("design", client.post("/api/designs", json=des).json()["id"])]
+    out = [wait_study(client, kind, sid) for kind, sid in ids]
+    assert all(st["status"] == "succeeded" for st in out), [st["message"] for st in out]
+    assert [c["outcome"]["verdict"] for c in out[0]["cells"]] == ["feasible", "infeasible", "feasible", "infeasible"]
+    curves = out[1]["analytic"]["curves"]
+    assert 145.0 < curves["j2"]["sun_synchronous_inclination_deg"] < 145.4
+    assert curves["zonal+earth+sun"]["sun_synchronous_inclination_deg"] < curves["j2"]["sun_synchronous_inclination_deg"]
+    trials = out[2]["trials"]
+    assert 3 <= len(trials) <= 9 and out[2]["result"] in ("met", "none")
+    assert len({t["values"]["switch_latitude_deg"] for t in trials}) >= 2          # both variables searched
+    assert all("periapsis_min" in t["outcome"]["margins"] for t in trials if t.get("outcome"))

@@ -12,8 +12,9 @@ help (thruster below the physical floor, tank, duty cycle, an unconverged arc).
 The search, deterministic so that a re-run replays every trial from the study's own record or the
 result cache (how a design resumes after a restart):
 
-1. a parallel scan: ``scan_points`` values of each variable on [low, high] (log10 for log
-   variables), all submitted at once (parallel on the workers or Dask);
+1. a parallel scan: ``scan_points`` values of w3 on [low, high] (log10 for log variables), the
+   other variables on a 3-level grid or a Latin hypercube (see ``_scan_points``), all submitted at
+   once (parallel on the workers or Dask);
 2. SciPy, bounded: one variable — ``minimize_scalar(method="bounded")`` on the bracket between the
    least-propellant feasible scan point and its infeasible neighbour (or, when none is feasible,
    around the best margin); several — ``minimize(method="Powell", bounds=…)`` from the best scan
@@ -158,13 +159,18 @@ class Search:
 
 
 def _scan_points(search: Search) -> list[np.ndarray]:
+    """The first batch: every w3 value of the scan; the other variables on a full 3-level grid when it
+    fits in half the trial budget, else one Latin-hypercube level per w3 value (fixed permutations)."""
     req = search.req
-    per = [np.linspace(0.0, 1.0, req.scan_points)] + [np.linspace(0.0, 1.0, 3)] * (len(search.names) - 1)
-    grid = [np.array(p) for p in itertools.product(*per)]
+    w3 = np.linspace(0.0, 1.0, req.scan_points)
+    others = len(search.names) - 1
     cap = max(req.max_trials // 2, 2)
-    if len(grid) > cap:   # keep every w3 value of the scan and thin the others evenly
-        grid = grid[:: math.ceil(len(grid) / cap)]
-    return grid
+    if req.scan_points * 3**others <= cap:
+        per = [w3] + [np.linspace(0.0, 1.0, 3)] * others
+        return [np.array(p) for p in itertools.product(*per)]
+    n = req.scan_points
+    levels = [(np.random.default_rng(j + 1).permutation(n) + 0.5) / n for j in range(others)]
+    return [np.array([w3[k], *(lv[k] for lv in levels)]) for k in range(n)]
 
 
 def _refine_1d(search: Search, scan: list[dict]) -> None:

@@ -41,6 +41,13 @@ async def submit_design(request: Request, studies: StudyService = Depends(get_st
     return _accepted(await run_in_threadpool(studies.submit_design, data), "design")
 
 
+@router.get("/api/design-space/presets", summary="Ready trade maps and inverse designs (data/presets/design-space)")
+def study_presets():
+    from orbitdeck.execution.study_presets import list_study_presets
+
+    return list_study_presets()
+
+
 def _study(studies: StudyService, sid: str, kind: str) -> dict:
     study = studies.get(sid)
     if study["kind"] != kind:

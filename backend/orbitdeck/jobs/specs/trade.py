@@ -246,3 +246,4 @@ def parse_design(data: Any) -> DesignRequest:
         return _DESIGN.validate_python(data)
     except ValidationError as exc:
         raise spec_error_from_validation(exc) from None
+
