@@ -90,18 +90,20 @@ def floors_at(body: Body, a_km: float, e: float, i_rad: float, model: str, ss_ra
 def natural_sun_synchronous_inclination(body: Body, a_km: float, e: float, model: str,
                                         ss_rate_rad_s: float) -> float | None:
     """The inclination [deg] where Ω̇_nat = Ω̇_ss (retrograde for a positive rate), or None if the
-    model cannot turn the node that fast at this altitude."""
+    model cannot turn the node that fast at this altitude: the first sign change on a 0.25° grid,
+    refined by Brent's method on the scalar rate."""
     f = lambda i: node_rate(body, a_km, e, i, model)["total"] - ss_rate_rad_s
     lo, hi = (math.radians(90.0), math.radians(179.99)) if ss_rate_rad_s > 0 else (math.radians(0.01),
                                                                                     math.radians(90.0))
-    grid = np.linspace(lo, hi, 400)
-    vals = [f(i) for i in grid]
-    for k in range(len(grid) - 1):
-        if vals[k] == 0.0:
-            return math.degrees(grid[k])
-        if vals[k] * vals[k + 1] < 0:
-            return math.degrees(brentq(f, grid[k], grid[k + 1], xtol=1e-12))
-    return None
+    grid = np.linspace(lo, hi, 361)
+    vals = node_rate_over_inclination(body, a_km, e, grid, model) - ss_rate_rad_s
+    change = np.nonzero(np.sign(vals[:-1]) * np.sign(vals[1:]) <= 0)[0]
+    if not len(change):
+        return None
+    k = int(change[0])
+    if vals[k] == 0.0:
+        return math.degrees(grid[k])
+    return math.degrees(brentq(f, grid[k], grid[k + 1], xtol=1e-12))
 
 
 def inclination_curves(body: Body, a_km: float, e: float, inclinations_deg, ss_rate_rad_s: float,
@@ -116,18 +118,31 @@ def inclination_curves(body: Body, a_km: float, e: float, inclinations_deg, ss_r
     return curves
 
 
+def node_rate_over_inclination(body: Body, a_km: float, e: float, i_rad: np.ndarray, model: str) -> np.ndarray:
+    """:func:`node_rate` ``["total"]`` for an array of inclinations: J2 and the tides are (their value at
+    i = 0) × cos i, the higher zonals are evaluated on the array."""
+    i_rad = np.asarray(i_rad, dtype=float)
+    at_zero = node_rate(body, a_km, e, 0.0, model)
+    total = (at_zero["j2"] + at_zero["earth"] + at_zero["sun"]) * np.cos(i_rad)
+    if model.startswith("zonal"):
+        total = total + zonal_node_rate(a_km, i_rad, body.mu, body.radius_km,
+                                        {n: j for n, j in body.zonals.items() if n >= 4})
+    return total
+
+
 def altitude_inclination_map(body: Body, altitudes_km, inclinations_deg, e: float, model: str,
                              ss_rate_rad_s: float, mass_kg: float) -> dict:
-    """Thrust floor [N] and Δv floor [m/s per year] on the grid (rows: altitude, columns: inclination)."""
-    thrust = np.empty((len(altitudes_km), len(inclinations_deg)))
-    dv = np.empty_like(thrust)
+    """Thrust floor [N] and Δv floor [m/s per year] on the grid (rows: altitude, columns: inclination),
+    and the natural Sun-synchronous inclination of each altitude (None where none exists)."""
     i_rad = np.radians(np.asarray(inclinations_deg, dtype=float))
+    thrust = np.empty((len(altitudes_km), len(i_rad)))
+    dv = np.empty_like(thrust)
     for r, h in enumerate(altitudes_km):
         a = body.radius_km + float(h)
-        for c, i in enumerate(i_rad):
-            f = floors_at(body, a, e, float(i), model, ss_rate_rad_s, mass_kg)
-            thrust[r, c] = f["thrust_floor_N"]
-            dv[r, c] = f["dv_floor_per_day_ms"] * 365.25
+        need = np.abs(ss_rate_rad_s - node_rate_over_inclination(body, a, e, i_rad, model))
+        v_ms = math.sqrt(body.mu / a) * 1000.0
+        dv[r] = v_ms * np.abs(np.sin(i_rad)) * need * 86400.0 * 365.25
+        thrust[r] = 0.5 * math.pi * mass_kg * v_ms * np.abs(np.sin(i_rad)) * need
     ss_line = [natural_sun_synchronous_inclination(body, body.radius_km + float(h), e, model, ss_rate_rad_s)
                for h in altitudes_km]
     return {"thrust_floor_N": thrust.tolist(), "dv_floor_per_year_ms": dv.tolist(),

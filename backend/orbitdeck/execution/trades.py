@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import copy
 import math
+import time
 
 import numpy as np
 
@@ -213,6 +214,7 @@ def drive_trade(children, request: dict, state: dict, save) -> None:
             save(state, progress(), f"submitted {sum(x['job_id'] is not None for x in cells)} of {len(cells)} cells")
 
     pending = {c["job_id"]: c for c in cells if c["status"] not in FINISHED}
+    last_save = [0.0]
 
     def on_poll(jobs: dict) -> None:
         changed = False
@@ -232,8 +234,9 @@ def drive_trade(children, request: dict, state: dict, save) -> None:
                     c["status"], c["error"] = "failed", f"result unreadable: {exc}"
             else:
                 c["status"], c["error"] = job["status"], failure_reason(job)
-        if changed or jobs:
+        if changed or time.monotonic() - last_save[0] > 1.0:   # cells at once, running progress each second
             save(state, progress(jobs), _summary(state))
+            last_save[0] = time.monotonic()
 
     if pending:
         children.wait(list(pending), on_poll)

@@ -16,7 +16,7 @@ from orbitdeck.jobs.specs.common import StrictModel, spec_error_from_validation
 from orbitdeck.propulsion import catalog
 
 MAX_NUMERIC_CELLS = 200
-MAX_ANALYTIC_CELLS = 250_000
+MAX_ANALYTIC_CELLS = 40_000   # ≈2 s of analytic floors in the API process
 MAP_KINDS = ("mass-thruster", "inclination-thrust", "altitude-inclination")
 NODE_RATE_MODELS = ("j2", "j2+earth+sun", "zonal", "zonal+earth", "zonal+earth+sun")
 
