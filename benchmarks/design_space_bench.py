@@ -16,6 +16,7 @@ The machine is shared: the load average is printed beside the numbers.
 from __future__ import annotations
 
 import argparse
+import logging
 import os
 import statistics
 import sys
@@ -65,7 +66,7 @@ class DaskService:
 
         self.workers = workers
         self.cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                                    host="127.0.0.1")
+                                    host="127.0.0.1", silence_logs=logging.WARNING)
         with Client(self.cluster.scheduler_address) as dc:
             dc.run(_warm_worker)       # every worker loads the compiled kernels before timing
         self.srv = Server(root / f"dask-{workers}", ORBITDECK_DASK_SCHEDULER=self.cluster.scheduler_address).start()

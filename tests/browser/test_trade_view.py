@@ -102,3 +102,34 @@ def test_find_settings_form_shows_trials_and_the_outcome(page):
     assert 2 <= rows.count() <= 6
     page.shot("trade_design")
     assert not page.errors, page.errors
+
+
+def test_inclination_curves_with_numerical_markers(page, server):
+    pg = page.page
+    pg.click("#tab-trades")
+    pg.select_option("#trade-map", "inclination-thrust")
+    pg.fill("#trade-incl", "90")
+    start(pg, "#trade-run")
+    assert "succeeded" in wait_study_done(pg)
+    traces = pg.evaluate("() => document.getElementById('trade-plot').data.map(t => [t.name, t.x.length])")
+    names = [n for n, _ in traces]
+    assert "floor, j2" in names and "floor, zonal+earth+sun" in names
+    assert dict(traces)["numerical runs (full model)"] == 3        # i = 90° and the two natural SS checks
+    shapes = pg.evaluate("() => document.getElementById('trade-plot').layout.shapes.map(s => s.x0)")
+    assert any(144.5 < x < 145.5 for x in shapes) and any(140.0 < x < 142.0 for x in shapes)
+    pg.locator("#trade-plot").scroll_into_view_if_needed()
+    k = names.index("numerical runs (full model)")
+    x, y = pg.evaluate(
+        """k => { const p = document.getElementById('trade-plot'); const L = p._fullLayout, t = p.data[k];
+                  const box = p.getBoundingClientRect();
+                  return [box.left + L.xaxis._offset + L.xaxis.l2p(t.x[0]), box.top + L.yaxis._offset + L.yaxis.l2p(t.y[0])]; }""", k)
+    pg.mouse.move(x, y)
+    pg.wait_for_selector("#trade-plot .hoverlayer .hovertext")
+    assert "measured node rate" in pg.text_content("#trade-plot .hoverlayer")
+    page.shot("trade_inclination_curves")
+    pg.mouse.click(x, y)
+    pg.wait_for_function("() => !document.getElementById('panel-results').hidden")
+    job_id = pg.get_attribute("#result-id", "title")
+    job = httpx.get(f"{server}/api/jobs/{job_id}", timeout=10).json()
+    assert job["kind"] == "propagate" and job["spec"]["initial"]["elements"]["i_deg"] == 90.0
+    assert not page.errors, page.errors
