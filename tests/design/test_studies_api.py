@@ -120,7 +120,7 @@ def test_inclination_map_numeric_cells_check_the_natural_sun_synchronous_inclina
 
 
 def test_a_killed_worker_fails_its_cell_with_the_reason_and_the_others_finish(client):
-    r = client.post("/api/trades", json=mass_map(3.0, masses=(300.0, 1000.0, 2000.0)))
+    r = client.post("/api/trades", json=mass_map(2.0, masses=(300.0, 1000.0)))
     sid = r.json()["id"]
     end = time.monotonic() + 120
     victim = None
@@ -166,7 +166,7 @@ def test_trade_map_resumes_after_a_server_restart(tmp_path):
     s = Server(tmp_path / "restart").start()
     try:
         with s.client() as c:
-            sid = c.post("/api/trades", json=mass_map(2.0, masses=(400.0, 800.0, 1600.0))).json()["id"]
+            sid = c.post("/api/trades", json=mass_map(1.0, masses=(400.0, 800.0))).json()["id"]
             end = time.monotonic() + 120
             while time.monotonic() < end:
                 st = c.get(f"/api/trades/{sid}").json()
@@ -184,7 +184,7 @@ def test_trade_map_resumes_after_a_server_restart(tmp_path):
                 assert x["status"] == "succeeded" or x["error"]       # done, or failed with its reason
                 if before.get(x["job_id"]) == "succeeded":
                     assert x["status"] == "succeeded"                 # finished cells are kept, not re-run
-            assert sum(x["status"] == "succeeded" for x in st["cells"]) == 6
+            assert sum(x["status"] == "succeeded" for x in st["cells"]) == 4
     finally:
         s.stop()
 

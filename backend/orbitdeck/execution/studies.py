@@ -9,6 +9,11 @@ after every change, so after a restart :meth:`StudyService.start` resumes every 
 children already created are waited for again (the job store re-queued the interrupted ones),
 the rest are submitted, and an inverse design replays its deterministic optimizer from the cache.
 Cancelling a study cancels all its children.
+
+Several service processes (API replicas on one PostgreSQL) may share the table: a study is driven by
+the process holding its lease (``owner``, ``lease_until``, renewed every ``LEASE_S / 5``); a keeper
+thread in every process claims the unfinished studies whose lease has run out (a replica that died),
+and a graceful stop releases its leases so the next start resumes them at once.
 """
 
 from __future__ import annotations
@@ -17,16 +22,18 @@ import json
 import logging
 import threading
 import time
-from datetime import datetime, timezone
+import uuid
+from datetime import datetime, timedelta, timezone
 from typing import Any, Callable
 
-from sqlalchemy import Boolean, DateTime, Float, String, Text, select, update
+from sqlalchemy import Boolean, DateTime, Float, String, Text, or_, select, update
 from sqlalchemy.orm import DeclarativeBase, Mapped, mapped_column, sessionmaker
 
 from orbitdeck.execution.store import FINISHED, QueueFull, new_job_id
 
 log = logging.getLogger("orbitdeck.studies")
 POLL_S = 0.2
+LEASE_S = 10.0
 ACTIVE = ("queued", "running")
 
 
@@ -56,6 +63,8 @@ class StudyRow(_Base):
     request_json: Mapped[str] = mapped_column(Text)
     state_json: Mapped[str] = mapped_column(Text, default="{}")
     cancel_requested: Mapped[bool] = mapped_column(Boolean, default=False)
+    owner: Mapped[str | None] = mapped_column(String(32), nullable=True)
+    lease_until: Mapped[datetime | None] = mapped_column(DateTime, nullable=True)
 
 
 def _now() -> datetime:
@@ -67,33 +76,10 @@ class StudyStore:
         _Base.metadata.create_all(engine)
         self._session = sessionmaker(engine, expire_on_commit=False)
 
-    def submit_trade(self, data: Any) -> dict:
-        """Validate a trade map and its child specs (SpecError: 422), then start it."""
-        from orbitdeck.execution.trades import plan
-        from orbitdeck.jobs.specs.trade import parse_trade
-
-        request = parse_trade(data)
-        state, analytic = plan(request, self.service.validate)
-        return self.create("trade", request.spec.name, request.spec.model_dump(mode="json"), state, analytic)
-
-    def submit_design(self, data: Any) -> dict:
-        from orbitdeck.execution.design_search import Search, trial_spec
-        from orbitdeck.jobs.specs import SpecError
-        from orbitdeck.jobs.specs.trade import parse_design
-
-        request = parse_design(data)
-        probe = Search(request, None, {}, None)
-        for corner in (0.0, 1.0):   # both ends of every bound make valid, affordable children
-            try:
-                self.service.validate(trial_spec(request, probe.values([corner] * len(probe.names))))
-            except SpecError as exc:
-                raise SpecError([{**e, "msg": f"a trial at the {'lower' if corner == 0 else 'upper'} bounds: "
-                                              f"{e['msg']}"} for e in exc.errors]) from None
-        return self.create("design", request.name, request.model_dump(mode="json"), {"trials": []})
-
-    def create(self, kind: str, name: str | None, request: dict, state: dict, status: str = "queued") -> str:
+    def create(self, kind: str, name: str | None, request: dict, state: dict, status: str = "queued",
+               owner: str | None = None) -> str:
         sid = new_job_id()
-        row = StudyRow(id=sid, kind=kind, name=name, status=status, progress=1.0 if status == "succeeded" else 0.0,
+        row = StudyRow(owner=owner, lease_until=_now() + timedelta(seconds=LEASE_S) if owner else None,id=sid, kind=kind, name=name, status=status, progress=1.0 if status == "succeeded" else 0.0,
                        message=state.get("outcome_text", status), created_at=_now(), finished_at=_now() if status in FINISHED else None,
                        request_json=json.dumps(request), state_json=json.dumps(state), cancel_requested=False)
         with self._session.begin() as s:
@@ -118,6 +104,26 @@ class StudyStore:
         with self._session.begin() as s:
             s.execute(update(StudyRow).where(StudyRow.id == sid, StudyRow.status.in_(ACTIVE))
                       .values(cancel_requested=True, message="cancelling"))
+
+    def claim(self, sid: str, owner: str) -> bool:
+        """Take the lease of an unfinished study that nobody holds (or whose holder stopped renewing)."""
+        now = _now()
+        with self._session.begin() as s:
+            res = s.execute(update(StudyRow).where(
+                StudyRow.id == sid, StudyRow.status.in_(ACTIVE),
+                or_(StudyRow.owner.is_(None), StudyRow.owner == owner, StudyRow.lease_until < now),
+            ).values(owner=owner, lease_until=now + timedelta(seconds=LEASE_S)))
+            return res.rowcount == 1
+
+    def renew(self, owner: str, sids: list[str]) -> None:
+        if sids:
+            with self._session.begin() as s:
+                s.execute(update(StudyRow).where(StudyRow.owner == owner, StudyRow.id.in_(sids))
+                          .values(lease_until=_now() + timedelta(seconds=LEASE_S)))
+
+    def release(self, owner: str) -> None:
+        with self._session.begin() as s:
+            s.execute(update(StudyRow).where(StudyRow.owner == owner).values(owner=None, lease_until=None))
 
     def unfinished(self) -> list[str]:
         with self._session() as s:
@@ -201,6 +207,7 @@ class StudyService:
         self.stopping = threading.Event()
         self.threads: dict[str, threading.Thread] = {}
         self.lock = threading.Lock()
+        self.owner = uuid.uuid4().hex   # this process, for the study leases
 
     # drivers are looked up by kind so the two modules stay independent
     def _driver(self, kind: str):
@@ -212,13 +219,30 @@ class StudyService:
 
     def start(self) -> None:
         self.stopping.clear()
+        self._claim_unfinished()
+        self.keeper = threading.Thread(target=self._keep, name="study-keeper", daemon=True)
+        self.keeper.start()
+
+    def _claim_unfinished(self) -> None:
         for sid in self.store.unfinished():
-            self._launch(sid)
+            running = sid in self.threads and self.threads[sid].is_alive()
+            if not running and self.store.claim(sid, self.owner):
+                self._launch(sid)
+
+    def _keep(self) -> None:
+        """Renew this process's leases; take over studies whose holder stopped renewing."""
+        while not self.stopping.wait(LEASE_S / 5):
+            try:
+                self.store.renew(self.owner, [sid for sid, t in list(self.threads.items()) if t.is_alive()])
+                self._claim_unfinished()
+            except Exception:   # the database away for a moment: try again at the next beat
+                log.warning("study lease renewal failed", exc_info=True)
 
     def stop(self, timeout_s: float = 5.0) -> None:
         self.stopping.set()
         for t in list(self.threads.values()):
             t.join(timeout_s)
+        self.store.release(self.owner)
 
     def submit_trade(self, data: Any) -> dict:
         """Validate a trade map and its child specs (SpecError: 422), then start it."""
@@ -245,7 +269,8 @@ class StudyService:
         return self.create("design", request.name, request.model_dump(mode="json"), {"trials": []})
 
     def create(self, kind: str, name: str | None, request: dict, state: dict, analytic: bool = False) -> dict:
-        sid = self.store.create(kind, name, request, state, status="succeeded" if analytic else "queued")
+        sid = self.store.create(kind, name, request, state, status="succeeded" if analytic else "queued",
+                                owner=None if analytic else self.owner)
         if not analytic:
             self._launch(sid)
         return self.get(sid)
@@ -296,7 +321,8 @@ class StudyService:
             from orbitdeck.execution.service import JobNotFound
             raise JobNotFound(sid)
         self.store.request_cancel(sid)
-        if row.status in ACTIVE and sid not in self.threads:   # no driver here (e.g. another replica's): do it now
+        held = row.lease_until is not None and row.lease_until > _now()
+        if row.status in ACTIVE and sid not in self.threads and not held:   # nobody drives it: cancel here
             state = json.loads(row.state_json)
             ChildRunner(self.service, self.store, sid, self.stopping).cancel_all(_child_ids(state))
             self.store.save(sid, status="cancelled", message="cancelled: every child job was cancelled")
