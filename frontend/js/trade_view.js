@@ -199,10 +199,10 @@ function massFigure(st) {
   return {
     title: `Mass × thruster: verdict (green feasible), peak thrust / thruster maximum, propellant per year`,
     cells: st.cells.length,
-    data: [{ type: "heatmap", x: masses.map((m) => `${m} kg`), y: thrusters, z, text, texttemplate: "%{text}", customdata: custom,
+    data: [{ type: "heatmap", x: masses.map((m) => `${m}`), y: thrusters, z, text, texttemplate: "%{text}", customdata: custom,
       hovertemplate: "%{customdata[1]}<extra></extra>", zmin: 0, zmax: 1, showscale: false,
       colorscale: [[0, "#f4c7c3"], [0.5, "#f4c7c3"], [0.5, "#b7e1cd"], [1, "#b7e1cd"]], xgap: 2, ygap: 2 }],
-    layout: { xaxis: { title: "initial mass", type: "category" }, yaxis: { title: "thruster", type: "category" } },
+    layout: { xaxis: { title: { text: "initial (wet) mass [kg]" }, type: "category" }, yaxis: { title: { text: "thruster" }, type: "category" } },
   };
 }
 
@@ -214,24 +214,34 @@ function inclinationFigure(st) {
     customdata: c.dv_floor_per_day_ms.map((dv, j) => [null, `${model}: i = ${num(a.inclinations_deg[j])} deg<br>thrust floor ${num(c.thrust_floor_N[j])} N at ${a.mass_kg} kg<br>Δv floor ${num(dv)} m/s per day<br>natural node rate ${num(c.node_rate_natural_deg_per_day[j])} deg/day`]),
     hovertemplate: "%{customdata[1]}<extra></extra>",
   }));
+  const [first, c0] = Object.entries(a.curves)[0];
+  // the Δv floor is the thrust floor × 86400·2/(π m): one curve on a right axis carries its scale
+  data.push({ type: "scatter", mode: "lines", name: `Δv floor, ${first}`, x: a.inclinations_deg, y: c0.dv_floor_per_day_ms, yaxis: "y2",
+    line: { color: colors[0], width: 0 }, opacity: 0, hoverinfo: "skip", showlegend: false });
   const done = st.cells.filter((c) => c.outcome);
   data.push({ type: "scatter", mode: "markers", name: "numerical runs (full model)", marker: { size: 10, color: "#d62828", symbol: "diamond" },
     x: done.map((c) => c.parameters.i_deg), y: done.map((c) => c.outcome.thrust_floor_numeric_N),
     customdata: done.map((c) => [c.job_id, `${c.label}<br>measured node rate ${num(c.outcome.node_rate_measured_deg_per_day)} deg/day (analytic ${num(c.outcome.node_rate_analytic_deg_per_day)})<br>numerical floor ${num(c.outcome.thrust_floor_numeric_N)} N, Δv ${num(c.outcome.dv_floor_numeric_per_day_ms)} m/s per day${c.check ? `<br>drift / Sun-synchronous rate: ${num(c.outcome.drift_to_sun_synchronous, 5)}` : ""}<br>click: open the run`]),
     hovertemplate: "%{customdata[1]}<extra></extra>" });
+  // both axes from 0 to the highest floor shown, the right one in Δv units (same curve, other unit)
+  const ymax = 1.05 * Math.max(...data.filter((t) => t.yaxis !== "y2").flatMap((t) => t.y).filter(Number.isFinite), 1e-12);
+  const k = c0.thrust_floor_N.findIndex((f) => f > 0);
+  const perN = k >= 0 ? c0.dv_floor_per_day_ms[k] / c0.thrust_floor_N[k] : 1;
   const shapes = Object.entries(a.curves).filter(([, c]) => c.sun_synchronous_inclination_deg).map(([, c], k) => ({
     type: "line", x0: c.sun_synchronous_inclination_deg, x1: c.sun_synchronous_inclination_deg, yref: "paper", y0: 0, y1: 1, line: { dash: "dot", width: 1, color: colors[k % colors.length] } }));
   return { title: `Thrust floor at ${a.mass_kg} kg vs inclination (dotted: natural Sun-synchronous inclination of each model)`, cells: st.cells.length, data,
-    layout: { shapes, xaxis: { title: "inclination [deg]" }, yaxis: { title: `thrust floor [N] at ${a.mass_kg} kg` }, legend: { orientation: "h", y: -0.2 } } };
+    layout: { shapes, xaxis: { title: { text: "inclination [deg]" } }, yaxis: { title: { text: `thrust floor [N] at ${a.mass_kg} kg` }, range: [0, ymax] },
+      yaxis2: { title: { text: "Δv floor [m/s per day]" }, overlaying: "y", side: "right", range: [0, ymax * perN], showgrid: false },
+      margin: { t: 20, r: 80, b: 55, l: 80 }, legend: { orientation: "h", y: -0.2 } } };
 }
 
 function altitudeFigure(st) {
-  const data = [{ type: "heatmap", x: st.inclinations_deg, y: st.altitudes_km, z: st.thrust_floor_N, colorbar: { title: "N" }, colorscale: "Viridis",
+  const data = [{ type: "heatmap", x: st.inclinations_deg, y: st.altitudes_km, z: st.thrust_floor_N, colorbar: { title: { text: "N" } }, colorscale: "Viridis",
     customdata: st.dv_floor_per_year_ms, hovertemplate: "altitude %{y:.4g} km, i = %{x:.4g} deg<br>thrust floor %{z:.4g} N<br>Δv floor %{customdata:.4g} m/s per year<extra></extra>" },
   { type: "scatter", mode: "lines", name: "natural Sun-synchronous", x: st.sun_synchronous_inclination_deg, y: st.altitudes_km, line: { color: "#fff", dash: "dot" }, hoverinfo: "skip" }];
   return { title: `Thrust floor at ${st.mass_kg} kg over altitude × inclination (${st.cells_count} cells; ${st.model_text})`, cells: st.cells_count, data,
-    layout: { xaxis: { title: "inclination [deg]", range: [st.inclinations_deg[0], st.inclinations_deg.at(-1)] },
-      yaxis: { title: "altitude [km]", range: [st.altitudes_km[0], st.altitudes_km.at(-1)] }, showlegend: false } };
+    layout: { xaxis: { title: { text: "inclination [deg]" }, range: [st.inclinations_deg[0], st.inclinations_deg.at(-1)] },
+      yaxis: { title: { text: "altitude [km]" }, range: [st.altitudes_km[0], st.altitudes_km.at(-1)] }, showlegend: false } };
 }
 
 function designFigure(st) {
@@ -246,7 +256,7 @@ function designFigure(st) {
         customdata: ts.map((t) => [t.job_id, `trial ${t.index} (${t.stage}${t.cached ? ", cached" : ""}): ${label(t)}<br>propellant ${num(t.outcome.propellant_kg)} kg, margin ${num(100 * t.outcome.margin, 3)} %<br>node error ${num(t.outcome.node_error_max_deg)} deg, inclination error ${num(t.outcome.inclination_error_max_deg)} deg${t.outcome.blocking.length ? `<br>${t.outcome.blocking.join("; ")}` : ""}`]),
         hovertemplate: "%{customdata[1]}<extra></extra>" };
     }),
-    layout: { xaxis: { title: "propellant [kg]" }, yaxis: { title: "requirement margin [%]", zeroline: true } },
+    layout: { xaxis: { title: { text: "propellant [kg]" } }, yaxis: { title: { text: "requirement margin [%]" }, zeroline: true } },
   };
 }
 

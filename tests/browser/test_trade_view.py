@@ -133,3 +133,9 @@ def test_inclination_curves_with_numerical_markers(page, server):
     job = httpx.get(f"{server}/api/jobs/{job_id}", timeout=10).json()
     assert job["kind"] == "propagate" and job["spec"]["initial"]["elements"]["i_deg"] == 90.0
     assert not page.errors, page.errors
+
+
+def test_every_axis_of_the_maps_has_its_title_with_units(page):
+    titles = page.page.evaluate("() => { const L = document.getElementById('trade-plot')._fullLayout;"
+                                " return ['xaxis', 'yaxis', 'yaxis2'].map(k => L[k] && L[k].title && L[k].title.text); }")
+    assert titles == ["inclination [deg]", "thrust floor [N] at 1000 kg", "Δv floor [m/s per day]"]

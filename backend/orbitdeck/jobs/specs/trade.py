@@ -173,6 +173,8 @@ VARIABLE_PATHS = {
     "w2": "controller.weights.w2",
     "switch_latitude_deg": "controller.switch_latitude_deg",
     "node_window_deg": "controller.node_window_deg",
+    "w_a": "controller.weights.w_a",
+    "w_e": "controller.weights.w_e",
 }
 
 
