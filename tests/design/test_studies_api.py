@@ -239,6 +239,16 @@ def test_impossible_requirement_gives_the_no_setting_outcome_not_an_error(client
     assert any("physical floor" in b for b in closest["outcome"]["blocking"])
 
 
+def test_too_tight_requirement_with_a_capable_thruster_names_the_closest_trial(client):
+    st = wait_study(client, "design", client.post("/api/designs", json=design(
+        control_base(), {**REQ, "node_error_max_deg": 1e-4}, scan_points=3, max_trials=5)).json()["id"])
+    assert st["status"] == "succeeded" and st["result"] == "none"
+    closest = st["trials"][st["closest"]]
+    assert not closest["outcome"]["blocking"] and closest["outcome"]["margin"] < 0      # the thruster could; no w3 does
+    assert closest["outcome"]["margin"] == max(t["outcome"]["margin"] for t in st["trials"])
+    assert "closest: w3 = " in st["message"] and "node error" in st["message"]
+
+
 def test_design_without_a_thruster_or_with_unknown_variables_is_refused(client):
     base = control_base()
     r = client.post("/api/designs", json=design(base, variables={"w9": {"low": 1, "high": 2}}))
