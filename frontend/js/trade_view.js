@@ -277,9 +277,19 @@ function table(kind, st) {
   $("trade-table").replaceChildren(el("table", { class: "data" }, el("thead", {}, el("tr", {}, ...head.map((h) => el("th", { text: h })))), el("tbody", {}, ...body)));
 }
 
+/** The editor's run bar gets "Find settings…": opens the inverse-design form for the spec being edited. */
+function editorButton() {
+  const bar = $("validate-button")?.parentElement;
+  if (!bar || $("find-settings-button")) return;
+  bar.insertBefore(el("button", { type: "button", id: "find-settings-button", title: "Inverse design: the controller settings meeting a requirement at the least propellant",
+    text: "Find settings…", onclick: () => { $("tab-trades").click(); $("design-node").scrollIntoView({ block: "center" }); $("design-node").focus(); } }),
+  $("validate-button").nextSibling);
+}
+
 const panel = $("trade-root");
 if (panel) {
   build(panel);
+  editorButton();
   fillPresets();
   const m = location.hash.match(/(trade|design)=([\w-]+)/);
   if (m) follow(m[1], m[2]);

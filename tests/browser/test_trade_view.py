@@ -92,7 +92,10 @@ def test_altitude_inclination_map_draws_ten_thousand_cells(page, artifacts):
 
 def test_find_settings_form_shows_trials_and_the_outcome(page):
     pg = page.page
-    pg.click("#tab-trades")
+    pg.click("#tab-results")
+    pg.click("#find-settings-button")          # from the editor's run bar to the form
+    assert not pg.locator("#panel-trades").is_hidden()
+    assert pg.evaluate("() => document.activeElement.id") == "design-node"
     pg.fill("#design-days", "0.25")
     pg.fill("#design-trials", "6")
     start(pg, "#design-run")
