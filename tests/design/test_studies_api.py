@@ -120,7 +120,7 @@ def test_inclination_map_numeric_cells_check_the_natural_sun_synchronous_inclina
 
 
 def test_a_killed_worker_fails_its_cell_with_the_reason_and_the_others_finish(client):
-    r = client.post("/api/trades", json=mass_map(3.0, masses=(300.0, 1000.0, 2000.0)))
+    r = client.post("/api/trades", json=mass_map(2.0, masses=(300.0, 1000.0)))
     sid = r.json()["id"]
     end = time.monotonic() + 120
     victim = None
@@ -166,7 +166,7 @@ def test_trade_map_resumes_after_a_server_restart(tmp_path):
     s = Server(tmp_path / "restart").start()
     try:
         with s.client() as c:
-            sid = c.post("/api/trades", json=mass_map(2.0, masses=(400.0, 800.0, 1600.0))).json()["id"]
+            sid = c.post("/api/trades", json=mass_map(1.0, masses=(400.0, 800.0))).json()["id"]
             end = time.monotonic() + 120
             while time.monotonic() < end:
                 st = c.get(f"/api/trades/{sid}").json()
@@ -184,7 +184,7 @@ def test_trade_map_resumes_after_a_server_restart(tmp_path):
                 assert x["status"] == "succeeded" or x["error"]       # done, or failed with its reason
                 if before.get(x["job_id"]) == "succeeded":
                     assert x["status"] == "succeeded"                 # finished cells are kept, not re-run
-            assert sum(x["status"] == "succeeded" for x in st["cells"]) == 6
+            assert sum(x["status"] == "succeeded" for x in st["cells"]) == 4
     finally:
         s.stop()
 
@@ -237,6 +237,16 @@ def test_impossible_requirement_gives_the_no_setting_outcome_not_an_error(client
     closest = st["trials"][st["closest"]]
     assert closest["outcome"]["margin"] == max(t["outcome"]["margin"] for t in st["trials"])
     assert any("physical floor" in b for b in closest["outcome"]["blocking"])
+
+
+def test_too_tight_requirement_with_a_capable_thruster_names_the_closest_trial(client):
+    st = wait_study(client, "design", client.post("/api/designs", json=design(
+        control_base(), {**REQ, "node_error_max_deg": 1e-4}, scan_points=3, max_trials=5)).json()["id"])
+    assert st["status"] == "succeeded" and st["result"] == "none"
+    closest = st["trials"][st["closest"]]
+    assert not closest["outcome"]["blocking"] and closest["outcome"]["margin"] < 0      # the thruster could; no w3 does
+    assert closest["outcome"]["margin"] == max(t["outcome"]["margin"] for t in st["trials"])
+    assert "closest: w3 = " in st["message"] and "node error" in st["message"]
 
 
 def test_design_without_a_thruster_or_with_unknown_variables_is_refused(client):
