@@ -92,6 +92,10 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
     from orbitdeck.execution.sweeps import summarize_result
 
     files = ResultFiles(results_dir)
+    try:
+        conn.send(("ready",))  # imports done: the supervisor starts a job's clocks only now
+    except (EOFError, OSError):
+        os._exit(0)
     while True:
         try:
             msg = conn.recv()
@@ -124,6 +128,7 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
 
 
 _UNSET = threading.Event()
+WORKER_START_TIMEOUT_S = 120.0  # a fresh worker process has this long to import orbitdeck and the plugins
 
 
 # ---------------------------------------------------------------------------------------------
@@ -137,6 +142,7 @@ class _Slot(threading.Thread):
         self.pool = pool
         self.proc = None
         self.conn = None
+        self.ready = False
         self.job_id: str | None = None
 
     # -- process management
@@ -152,6 +158,21 @@ class _Slot(threading.Thread):
         proc.start()
         child.close()
         self.proc, self.conn = proc, parent
+        self.ready = False
+
+    def await_ready(self) -> bool:
+        """Wait for a fresh process to finish its imports (its ``ready`` message), so that start-up
+        time on a loaded machine never counts against a job's stall watchdog or time limit."""
+        end = time.monotonic() + WORKER_START_TIMEOUT_S
+        try:
+            while not self.ready:
+                if self.pool.stopping.is_set() or not self.proc.is_alive() or time.monotonic() > end:
+                    return False
+                if self.conn.poll(0.05) and self.conn.recv()[0] == "ready":
+                    self.ready = True
+        except (EOFError, OSError):
+            return False
+        return True
 
     def kill(self) -> None:
         if self.proc is not None:
@@ -205,6 +226,17 @@ class _Slot(threading.Thread):
         if self.proc is None or not self.proc.is_alive():
             self.kill()
             self.spawn()
+        if not self.await_ready():
+            if pool.stopping.is_set():
+                self.kill()  # the job stays "running" in the store and is re-run on restart
+            elif self.proc.is_alive():
+                self.kill()
+                self.spawn()
+                store.finish_failed(job_id, f"the worker process did not start within {WORKER_START_TIMEOUT_S:g} s",
+                                    "the machine is overloaded or the plugin imports hang; see the server log")
+            else:
+                self._crashed(job_id)
+            return
         try:
             self.conn.send(("run", job_id, spec))
         except OSError:
