@@ -8,7 +8,7 @@ STAMP := $(VENV)/.installed
 .PHONY: setup run test bench report clean
 
 $(STAMP): backend/pyproject.toml
-	$(PY) -m venv $(VENV)
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)  # an existing venv is kept (re-creating it with another python breaks it)
 	$(BIN)/pip install --quiet --upgrade pip
 	$(BIN)/pip install --quiet -e "backend[test]"
 	$(BIN)/orbitdeck warmup
