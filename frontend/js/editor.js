@@ -50,6 +50,7 @@ function setProgress(fraction, status) {
   bar.classList.toggle("done", status === "succeeded");
   bar.classList.toggle("failed", status === "failed" || status === "cancelled");
   $("progress-text").textContent = `${pct.toFixed(0)} %`;
+  state.progressShown = pct / 100;
   window.orbitdeck.progressLog.push({ t: performance.now(), progress: pct / 100, status });
 }
 
@@ -181,6 +182,8 @@ function pickPreset(name) {
 
 async function run() {
   if (state.submitting) return;  // a double click or Ctrl+Enter twice: one job
+  clearTimeout(state.checkTimer);             // a pending or answering dry run must not redraw the fields after this
+  state.checkSeq = (state.checkSeq || 0) + 1;
   const form = state.form;
   const errors = form.validate();
   if (errors.length) {
@@ -234,9 +237,10 @@ function follow(id, label, spec = null) {
   state.liveText = "";
   $("cancel-button").disabled = false;
   setProgress(0, "queued");
+  state.progressShown = 0;
   const watcher = watchJob(id, (s) => {
     if (state.current !== id) return;
-    if (typeof s.progress === "number" && !(ACTIVE.has(s.status) && state.liveText)) setProgress(s.progress, s.status);
+    if (typeof s.progress === "number") setProgress(ACTIVE.has(s.status) ? Math.max(s.progress, state.progressShown || 0) : s.progress, s.status);
     if (s.status) setMessage(`${label}: ${s.status}${state.liveText && ACTIVE.has(s.status) ? ` — ${state.liveText}` : s.message ? ` — ${s.message}` : ""}`);
   });
   state.watcher = watcher;
@@ -252,7 +256,7 @@ function follow(id, label, spec = null) {
     onReport: (live) => {
       if (state.current !== id || !ACTIVE.has(live.status)) return;
       state.liveText = liveText(live);
-      setProgress(live.progress || 0, live.status);
+      setProgress(Math.max(live.progress || 0, state.progressShown || 0), live.status);  // two sources: never backwards
       setMessage(`${label}: ${live.status} — ${state.liveText}`);
     },
   });
@@ -324,7 +328,8 @@ function crossFieldErrors(spec) {
  * ``quiet``: the debounced check while editing (no focus moves, no message unless refused).
  */
 async function check({ quiet = false } = {}) {
-  const errors = state.form.validate();
+  // the quiet check leaves the browser's own messages alone (validate() redraws every field's): the service names any problem
+  const errors = quiet ? [] : state.form.validate();
   if (errors.length) {
     if (!quiet) {
       errors[0].field?.focus();

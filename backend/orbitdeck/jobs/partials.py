@@ -86,6 +86,7 @@ class PartialRecorder:
         """One chunk of samples in result units (``t_s`` plus histories of the same length)."""
         if self.fd is None or not len(histories.get("t_s", ())):
             return
+        # the loops emit a chunk just before reporting its progress: the fraction recorded is the previous one
         self._line({"chunk": self.chunks, "wall": time.time(), "fraction": self.fraction, "message": self.message,
                     **_plain(histories)})
         self.chunks += 1

@@ -200,7 +200,7 @@ def job_partial(
     live = partials.read_partial(service.results.root, job_id, since) if job["status"] == "running" else \
         partials.empty_partial(since)
     # the newest chunk's progress is fresher than the store's (written every PROGRESS_STORE_INTERVAL_S)
-    fraction = live["fraction"] if live["fraction"] is not None else float(job.get("progress") or 0.0)
+    fraction = max(live["fraction"] or 0.0, float(job.get("progress") or 0.0))
     message = live["message"] if live["message"] is not None else job.get("message") or ""
     report = partials.progress_report(live, job["status"], fraction, message)
     body = {"status": job["status"], "progress": fraction, "message": message,
