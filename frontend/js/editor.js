@@ -15,6 +15,7 @@ import { thrusterChoices, couplePropulsion } from "./propulsion_editor.js";
 import { deriveName, fallbackName, distinctLabels, overlayLabels } from "./naming.js";
 import { FormTools } from "./form_tools.js";
 import { watchLive } from "./live_plots.js";
+import { attachPresetSearch } from "./preset_search.js";
 
 const $ = (id) => document.getElementById(id);
 const META_KEYS = ["title", "source", "notes"];
@@ -747,6 +748,7 @@ async function start() {
   state.tools = new FormTools(state.form, { container: $("spec-form"), search: $("field-search"), toggle: $("advanced-toggle"), note: $("field-search-note") });
   $("kind-select").replaceChildren(...[...state.form.kinds.keys()].map((k) => el("option", { value: k, text: k })));
   fillPresets();
+  attachPresetSearch($("preset-select"), state.presets);
   $("compare-quantity").replaceChildren(...Object.entries(QUANTITIES).map(([k, q]) => el("option", { value: k, text: q.label })));
   $("compare-scalar").replaceChildren(...Object.entries(SCALARS).map(([k, q]) => el("option", { value: k, text: q.label })),
     ...Object.entries(SCALAR_GROUPS).map(([k, q]) => el("option", { value: k, text: q.label })));

@@ -198,3 +198,18 @@ def test_jobs_list_screenshot(editor):
     names = pg.eval_on_selector_all("#jobs-list tbody td:first-child", "ts => ts.map(t => t.textContent)")
     assert all(not re.fullmatch(r"\w+ [0-9a-f]{8}", n) for n in names), names   # no raw ids as names
     editor.shot("wb_07_jobs_list")
+
+
+def test_preset_filter_finds_a_figure_by_its_source(editor):
+    pg = editor.page
+    pg.fill("#preset-search", "fig 5.22")
+    shown = pg.eval_on_selector_all("#preset-select option[value]:not([value='']):not([hidden])", "os => os.map(o => o.value)")
+    assert shown and all("5.22" in v for v in shown), shown
+    assert re.fullmatch(rf"{len(shown)} of \d+", pg.inner_text("#preset-count"))
+    pg.press("#preset-search", "Enter")
+    pg.wait_for_function("() => document.querySelector('#preset-select').value.includes('5.22')")
+    assert pg.input_value("#preset-select") == shown[0] and pg.inner_text("#preset-meta")
+    editor.shot("wb_08_preset_filter")
+    pg.fill("#preset-search", "")
+    assert pg.locator("#preset-select option[hidden]").count() == 0
+    pick_preset(pg, START)

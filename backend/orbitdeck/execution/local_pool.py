@@ -102,6 +102,7 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
         live = PartialRecorder(_PipeProgress(conn, job_id), results_dir, job_id)  # live histories for the page
         try:
             live.phase("loading kernels")
+            live(0.0, "loading kernels")
             result = run_job(spec, live)
             failure = integrator_failure(result)
             if failure is not None:
