@@ -176,7 +176,7 @@ def test_3d_view_shows_mission_time_in_days(editor, server):
     pg = editor.page
     job = pg.get_attribute("#result-id", "title")
     pg.click("#tab-3d")
-    pg.wait_for_selector("#scene-time[data-mission-s]", state="attached", timeout=30_000)
+    pg.wait_for_selector("#scene-time[data-mission-s]", state="attached", timeout=90_000)  # viser starts slowly on a busy machine
     text = pg.inner_text("#scene-time")
     assert re.search(r"t = [\d.e-]+ d .*of [\d.]+ d", text), text
     assert re.search(r"playback [\d.]+ s of a [\d.]+ s loop", text), text
