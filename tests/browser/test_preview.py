@@ -66,7 +66,8 @@ def test_preview_is_shown_for_the_scenario_being_edited(page):
 def test_preview_follows_element_edits_without_the_service(page):
     pg = page.page
     requests = []
-    pg.on("request", lambda r: requests.append(r.url) if "/api/" in r.url else None)
+    # the editor's debounced dry run (POST /api/jobs/validate) checks the spec as it changes; the preview needs nothing
+    pg.on("request", lambda r: requests.append(r.url) if "/api/" in r.url and not r.url.endswith("/api/jobs/validate") else None)
     redrawn_after(pg, lambda: pg.fill('input[name="initial.elements.i_deg"]', "30"))
     redrawn_after(pg, lambda: pg.fill('input[name="initial.elements.raan_deg"]', "120"))
     redrawn_after(pg, lambda: pg.fill('input[name="initial.elements.a_km"]', "3000"))
