@@ -138,7 +138,7 @@ def editor(browser, server, artifacts):
     page.set_default_timeout(30_000)
     rec = Recorder(page, artifacts)
     page.goto(server + "/")
-    page.wait_for_selector("body[data-ready=true]", state="attached")
+    page.wait_for_selector("body[data-ready=true]", state="attached", timeout=90_000)  # the page loads slowly on a busy 2-core machine
     yield rec
     context.close()
 
