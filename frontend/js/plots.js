@@ -86,7 +86,7 @@ function finiteRange(values) {
  */
 function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {}) {
   const rows = Math.ceil(panels.length / columns);
-  const data = [];
+  const data = [], shadows = [];   // shadow bands go last in data: plotly draws heatmaps below the lines anyway
   const layout = {
     ...BASE_LAYOUT, grid: { rows, columns, pattern: "independent", roworder: "top to bottom", ygap: 0.3, xgap: 0.2 },
     height: height || Math.max(240, 170 * rows + 60), showlegend: panels.some((p) => p.traces?.length > 1 || p.traces?.some((tr) => tr.legend)),
@@ -100,7 +100,7 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
     const allY = traces.flatMap((tr) => tr.y);
     const range = panel.range || finiteRange(allY);
     if (modes?.length) data.push(...bandTraces(modes, tAxis.scale, xa, ya, range[0], range[1]));
-    if (modes?.eclipses?.length) data.push(...shadowBandTraces(modes.eclipses, modes.tEnd, tAxis.scale, xa, ya, range[0], range[1]));
+    if (modes?.eclipses?.length) shadows.push(...shadowBandTraces(modes.eclipses, modes.tEnd, tAxis.scale, xa, ya, range[0], range[1]));
     traces.forEach((tr, j) => data.push({
       type: "scatter", mode: "lines", x, y: tr.y, name: tr.name, xaxis: xa, yaxis: ya,
       line: { width: 1.3, color: tr.color || COLORS[(panels.length > 1 && traces.length === 1 ? k : j) % COLORS.length], dash: tr.dash || "solid" },
@@ -110,6 +110,7 @@ function historyGrid(t, tAxis, panels, { columns = 1, modes = null, height } = {
     layout[`xaxis${n === 1 ? "" : n}`] = axis(onBottom ? `t [${tAxis.unit}]` : "", n === 1 ? {} : { matches: "x" });
     layout[`yaxis${n === 1 ? "" : n}`] = axis(panel.title, { range, type: panel.log ? "log" : "linear", exponentformat: "power" });
   });
+  data.push(...shadows);
   return { data, layout };
 }
 

@@ -64,7 +64,9 @@ def test_thrust_components_and_magnitude_in_newtons(page, node_only):
     pg = page.page
     info = plot_info(pg, "plot-control")
     assert scatter_names(info) == ["F_R radial", "F_T transverse", "F_N normal", "|F| thrust magnitude"]
-    assert sum(t["type"] == "heatmap" for t in info["traces"]) == 2  # the mode band behind each panel
+    bands = [t["name"] for t in info["traces"] if t["type"] == "heatmap"]
+    assert bands.count("controller mode") == 2  # the mode band behind each panel (and the shadow bands in eclipse)
+    assert bands.count("shadow") in (0, 2)
     assert info["titles"]["yaxis"] == "F [N]" and info["titles"]["yaxis2"] == "|F| [N]"
     assert info["titles"]["xaxis2"] == "t [min]"  # a 0.03-day arc reads in minutes
     mag = trace_data(pg, "plot-control", "|F| thrust magnitude")

@@ -121,6 +121,7 @@ def test_element_histories_are_plotted_with_units(editor, finished_run):
     page = editor.page
     editor.shot("06_results")
     info = plot_info(page, "plot-elements")
+    info["traces"] = [t for t in info["traces"] if t["name"] != "shadow"]   # the grey eclipse bands, drawn last
     assert len(info["traces"]) == 6  # six osculating elements, no mode bands for a propagate job
     assert [info["titles"][f"yaxis{k if k > 1 else ''}"] for k in range(1, 7)] == ["a [km]", "e [–]", "i [deg]", "Ω [deg]", "ω [deg]", "ν [deg]"]
     assert info["titles"]["xaxis5"] == "t [days]" and info["titles"]["xaxis6"] == "t [days]"
@@ -176,7 +177,7 @@ def test_share_link_opens_read_only_in_a_fresh_context_and_forks(editor, finishe
         shared.goto(url)
         shared.wait_for_selector("body[data-ready=true]", state="attached")
         assert shared.locator("#spec-form").count() == 0 and shared.locator("#run-button").count() == 0
-        assert len(plot_info(shared, "plot-elements")["traces"]) == 6
+        assert len([t for t in plot_info(shared, "plot-elements")["traces"] if t["name"] != "shadow"]) == 6
         a_last = shared.evaluate("(() => { const y = document.getElementById('plot-elements').data[0].y; return y[y.length - 1]; })()")
         assert a_last == pytest.approx(finished_run["result"]["elements"]["a_km"][-1], rel=1e-12)
         frame = shared.wait_for_selector("iframe.viser-frame").content_frame()
