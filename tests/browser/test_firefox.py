@@ -57,7 +57,7 @@ def test_editor_runs_a_preset_and_plots_in_firefox(firefox, server, artifacts):
     ff.wait_for("document.querySelector('#result-body') && document.querySelector('#result-body').dataset.rendered === 'true'",
                 timeout=60)
     info = ff.js("""(() => { const p = document.getElementById('plot-elements'); const L = p._fullLayout;
-                    return { n: p.data.length, len: p.data[0].x.length, y0: p.data[0].y[0],
+                    return { n: p.data.filter(t => t.name !== 'shadow').length, len: p.data[0].x.length, y0: p.data[0].y[0],
                              titles: [1,2,3,4,5,6].map(k => L['yaxis' + (k > 1 ? k : '')].title.text) }; })()""")
     assert info["n"] == 6
     assert info["titles"] == ["a [km]", "e [–]", "i [deg]", "Ω [deg]", "ω [deg]", "ν [deg]"]
