@@ -9,7 +9,8 @@ conditions; F is built by the controller, see ``controllers``):
   repeat. n + 1 integrations of the 13-D system per iteration.
 - ``stm``: the same Newton step with ∂F/∂z from the variational equations integrated along
   (``costates.state_costate_stm_rhs``), one 85-D integration per iteration, with step halving
-  when a full step would increase the residual.
+  when a full step would increase the residual; an iterate forecast to converge is integrated
+  13-D only (its Jacobian is not needed).
 
 Every residual is scaled by its tolerance, so convergence means ‖F‖∞ ≤ 1. An arc that does not
 converge in ``max_iterations`` returns ``converged = False`` with its residual history; callers
@@ -87,24 +88,40 @@ def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: 
                        int(nfev), int(status))
 
 
+def converges_next(history: list[float]) -> bool:
+    """Whether the next Newton iterate is expected to meet the tolerance (scaled residual ≤ 1): the
+    last reduction rate repeated, with a margin of 10 (measured on the thesis' 50-day arcs: the
+    rate-repeated forecast is within 1.3x of the outcome, or pessimistic)."""
+    if len(history) < 2 or history[-2] <= 0.0:
+        return False
+    return 10.0 * history[-1] * (history[-1] / history[-2]) < 1.0
+
+
 def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
-              max_iterations: int, rtol: float, atol13: np.ndarray) -> ArcSolution:
-    """Newton on problem.residual(z) = 0 for one arc; see the module docstring."""
+              max_iterations: int, rtol: float, atol13: np.ndarray, final_jacobian: bool = False) -> ArcSolution:
+    """Newton on problem.residual(z) = 0 for one arc; see the module docstring.
+
+    With the ``stm`` solver, an iterate forecast to converge (``converges_next``) is integrated without
+    the variational columns (13-D instead of 85-D: 55 % of the CPU time); if it does not converge after
+    all, it is integrated again with them for the next Newton step. ``final_jacobian`` keeps the
+    columns on every iterate (for callers that use the converged arc's Jacobian). Only an iterate
+    forecast to converge is sampled at ``t_out`` (dense output: 3 more evaluations per step); an
+    accepted arc without its samples is integrated once more with them."""
     wall = time.perf_counter()
     z = problem.guess()
     history: list[float] = []
     n_int = steps = nfev = 0
     use_stm = solver == "stm"
 
-    def run(zz, stm):
+    def run(zz, stm, samples=True):
         nonlocal n_int, steps, nfev
-        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out, stm, rtol, atol13)
+        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out if samples else t_out[:0], stm, rtol, atol13)
         n_int += 1
         steps += res.steps
         nfev += res.rhs_evaluations
         return res
 
-    cur = run(z, use_stm)
+    cur = run(z, use_stm, samples=False)
     if not cur.ok:
         return ArcSolution(False, 0, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
                            f"integration failed (status {cur.status})")
@@ -112,6 +129,11 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     history.append(float(np.max(np.abs(F))))
     iterations = 0
     while history[-1] > 1.0 and iterations < max_iterations:
+        if use_stm and cur.y_final.size == K.N_BASE:  # forecast missed: the Jacobian at z after all
+            cur = run(z, True, samples=False)
+            if not cur.ok:
+                break
+            F = problem.residual(cur, z)
         if use_stm:
             J = problem.jacobian(cur, z)
         else:
@@ -120,7 +142,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
             for j in range(z.size):
                 zp = z.copy()
                 zp[j] += steps_fd[j]
-                pert = run(zp, False)
+                pert = run(zp, False, samples=False)
                 J[:, j] = (problem.residual(pert, zp, frozen=True) - F) / steps_fd[j]
         try:
             dz = np.linalg.solve(J, -F)
@@ -129,9 +151,11 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         iterations += 1
         alpha = 1.0
         base = float(np.linalg.norm(F))
+        final_next = converges_next(history)
+        stm_next = use_stm and (final_jacobian or not final_next)
         for _halving in range(6 if use_stm else 1):
             z_try = z + alpha * dz
-            nxt = run(z_try, use_stm)
+            nxt = run(z_try, stm_next, samples=final_next)
             # accept on the 2-norm with the current scaling (the tolerance scale moves with max|u|)
             ok = nxt.ok and (not use_stm or alpha < 0.05
                              or float(np.linalg.norm(problem.residual(nxt, z_try, frozen=True))) < base)
@@ -146,6 +170,8 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         if not np.isfinite(history[-1]):
             break
     converged = history[-1] <= 1.0
+    if len(cur.t_out) < len(t_out) and cur.ok:  # the accepted arc was integrated without its samples
+        cur = run(z, use_stm and final_jacobian)
     msg = "" if converged else (
         f"not converged after {iterations} iterations: scaled residual {history[-1]:.3g} (tolerance 1)"
     )

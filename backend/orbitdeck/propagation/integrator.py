@@ -43,17 +43,32 @@ EventType = types.FunctionType(EVENT_SIG)
 
 @lru_cache(maxsize=None)
 def function_pointer(fn):
-    """A compiled rhs or event function (one explicit signature) as numba's CompileResultWAP, built once.
+    """A compiled rhs or event function (one explicit signature) as a numba wrapper-address object, built once.
 
     Passed as a first-class function, a dispatcher is resolved by numba on every call of the
     integrator (compile-result and two LLVM symbol look-ups, 0.2-0.4 ms: 1.2 s of a 10-day control
-    run of 1449 arc integrations, measured with cProfile); the wrapper holds the address instead.
+    run of 1449 arc integrations, measured with cProfile); this object holds the address, and its
+    numba type is computed once (numba's own typeof of a wrapper object rebuilds it: 0.7 ms a call).
     """
-    from numba.core.types.function_type import CompileResultWAP, WrapperAddressProtocol
+    cls = _function_pointer_class()
+    return fn if isinstance(fn, cls) else cls(fn.overloads[fn.signatures[0]])
 
-    if isinstance(fn, WrapperAddressProtocol):
-        return fn
-    return CompileResultWAP(fn.overloads[fn.signatures[0]])
+
+@lru_cache(maxsize=1)
+def _function_pointer_class():
+    from numba.core.types.function_type import CompileResultWAP
+    from numba.core.typing.typeof import typeof_impl
+
+    class FunctionPointer(CompileResultWAP):
+        def __init__(self, cres):
+            super().__init__(cres)
+            self.numba_type = types.FunctionType(cres.signature)
+
+    @typeof_impl.register(FunctionPointer)
+    def _typeof_function_pointer(val, c):
+        return val.numba_type
+
+    return FunctionPointer
 
 
 def _scipy_dop853_coefficients():
