@@ -8,7 +8,13 @@
 4. result fetch: a 50-day run sampled every 60 s (72,001 samples, ~70 MB of JSON) fetched
    with ?max_points=5000 (target <= 200 ms), first fetch and median of 20.
 
-Run: ``python3 benchmarks/service_bench.py`` (about two minutes; uses both cores).
+5. round trip: a 0.1-day job submitted, polled and its result fetched, one at a time with warm
+   workers (issue 13: p50 <= 100 ms), split into queue wait, run (the job's own timestamps) and
+   the rest (HTTP, polling, storing and reading the result); and the 100-job throughput as a
+   fraction of the ideal (2 workers / median run time; issue 13: >= 80 %).
+
+Run: ``python3 benchmarks/service_bench.py`` (about two minutes; uses both cores);
+``--quick`` runs 1, 2 and 5 only.
 """
 
 from __future__ import annotations
@@ -103,7 +109,29 @@ def warm_up(svc: Service) -> None:
     svc.wait(ids)
 
 
-def bench_submit_and_throughput(root: Path) -> None:
+def bench_round_trip(svc: Service, n: int = 21) -> None:
+    """0.1-day jobs one at a time: POST, poll every 5 ms, GET the result; where the time goes."""
+    totals, queued, running = [], [], []
+    for i in range(n):
+        t0 = time.perf_counter()
+        job_id = svc.client.post("/api/jobs", json=small_spec(2000 + i, 0.1), params={"cache": "false"}).json()["id"]
+        while True:
+            job = svc.client.get(f"/api/jobs/{job_id}").json()
+            if job["status"] in FINISHED:
+                break
+            time.sleep(0.005)
+        r = svc.client.get(f"/api/jobs/{job_id}/result")
+        r.json()
+        totals.append(time.perf_counter() - t0)
+        queued.append(time_of(job["started_at"]) - time_of(job["created_at"]))
+        running.append(time_of(job["finished_at"]) - time_of(job["started_at"]))
+    p50, q50, r50 = (statistics.median(x[1:]) * 1e3 for x in (totals, queued, running))
+    print(f"round trip: 0.1-day job submit -> result, one at a time, warm workers: p50 {p50:.0f} ms "
+          f"(target <= 100 ms) = queue wait {q50:.0f} ms + run {r50:.0f} ms + HTTP/poll/store/fetch "
+          f"{p50 - q50 - r50:.0f} ms (medians of {n - 1})")
+
+
+def bench_submit_and_throughput(root: Path, quick: bool = False) -> None:
     svc = Service(root / "local", ORBITDECK_WORKERS=2)
     try:
         warm_up(svc)
@@ -131,12 +159,15 @@ def bench_submit_and_throughput(root: Path) -> None:
         run_s = [
             (time_of(j["finished_at"]) - time_of(j["started_at"])) for j in jobs
         ]
+        ideal = 2 / statistics.median(run_s)
         print(
             f"throughput: 100 jobs (0.1 day, 25x25) on 2 workers in {wall:.2f} s = {100 / wall:.1f} jobs/s "
             f"(median job run time {statistics.median(run_s) * 1e3:.0f} ms, "
-            f"so the ideal for 2 workers is {2 / statistics.median(run_s):.1f} jobs/s)"
+            f"so the ideal for 2 workers is {ideal:.1f} jobs/s): {100 * (100 / wall) / ideal:.0f} % of ideal"
         )
-        bench_fetch(svc)
+        bench_round_trip(svc)
+        if not quick:
+            bench_fetch(svc)
     finally:
         svc.close()
 
@@ -203,10 +234,12 @@ def bench_sweep(root: Path) -> None:
 
 
 def main() -> None:
+    quick = "--quick" in sys.argv
     with tempfile.TemporaryDirectory(prefix="orbitdeck-bench-") as tmp:
         root = Path(tmp)
-        bench_submit_and_throughput(root)
-        bench_sweep(root)
+        bench_submit_and_throughput(root, quick)
+        if not quick:
+            bench_sweep(root)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ Earth, Sun and (true) rotation are tabulated on a uniform grid and interpolated 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numba as nb
 import numpy as np
@@ -318,6 +319,14 @@ def _body_tables(ephemeris: str, rotation: str, epoch_jd: float, t_grid: np.ndar
     return np.ascontiguousarray(eph), rot, C_inertial_to_rot
 
 
+@lru_cache(maxsize=8)
+def packed_gravity_kernel(gravity_path: str, degree: int, order: int) -> GravityKernel:
+    """The field truncated and packed for the kernels, once per process and (file, degree, order): the
+    coefficient-space derivatives are Python loops (≈8 ms of a 0.1-day 25x25 job's 18 ms CPU, measured
+    with cProfile); the packed arrays are only read."""
+    return GravityKernel(load_field(gravity_path, degree), degree, order)
+
+
 def build_force_model(
     gravity_path: str,
     degree: int,
@@ -331,8 +340,7 @@ def build_force_model(
     omega: float = MOON_ROTATION_RATE_RAD_S,
 ) -> ForceModel:
     """Everything the compiled right-hand side needs for one scenario."""
-    field = load_field(str(gravity_path), degree)
-    kernel = GravityKernel(field, degree, order)
+    kernel = packed_gravity_kernel(str(gravity_path), degree, order)
     dt = TABLE_STEP_S
     t_grid = np.arange(-5 * dt, duration_s + 6 * dt, dt)
     # Tables are built even with Earth and Sun off: their directions are part of every result.
