@@ -3,9 +3,9 @@
 
 from types import SimpleNamespace
 
-import numba as nb
 import numpy as np
 import pytest
+from kepler_rhs import kepler_rhs
 
 from orbitdeck.jobs.presets import load_preset
 from orbitdeck.jobs.runner import run_job
@@ -16,21 +16,12 @@ from orbitdeck.physics.gravity.models import model_path
 from orbitdeck.propagation.events import EventConfig
 from orbitdeck.propagation.gauss_jackson import propagate_gauss_jackson
 from orbitdeck.propagation.gauss_jackson_coefficients import position_series, velocity_series
-from orbitdeck.propagation.integrator import RHS_SIG
 from orbitdeck.propagation.propagate import propagate
 
 MU = 4902.801056
 LP = str(model_path("LP165P"))
 JD = 2454160.50075446
 DAY = 86400.0
-
-
-@nb.njit(RHS_SIG, cache=True)
-def _kepler(t, y, m, out):
-    r = np.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2)
-    mu = m[0][0]
-    out[0], out[1], out[2] = y[3], y[4], y[5]
-    out[3], out[4], out[5] = -mu * y[0] / r**3, -mu * y[1] / r**3, -mu * y[2] / r**3
 
 
 def _point_mass_model():
@@ -66,14 +57,14 @@ def test_kepler_orbit_matches_the_analytic_solution():
     T = 2 * np.pi / n
     y0 = _kepler_state(a, e, 1.2, 0.3, 0.5, 0.0)
     t_out = np.linspace(0.0, 10 * T, 37)
-    traj = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / 200, rhs=_kepler,
+    traj = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / 200, rhs=kepler_rhs,
                                    events=EventConfig(latitudes_deg=[], poles=False, impact_radius_km=1000.0))
     truth = np.array([_kepler_state(a, e, 1.2, 0.3, 0.5, n * t) for t in t_out])
     assert traj.status == "succeeded" and len(traj.t) == len(t_out)
     err = np.abs(traj.y[:, :3] - truth[:, :3]).max()
     assert err < 1e-8  # km after 10 revolutions of an e = 0.15 orbit
     # and the error grows at the method's high order when the step doubles (2^8 = 256)
-    coarse = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / 100, rhs=_kepler,
+    coarse = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / 100, rhs=kepler_rhs,
                                      events=EventConfig(latitudes_deg=[], poles=False, impact_radius_km=1000.0))
     err_coarse = np.abs(coarse.y[:, :3] - truth[:, :3]).max()
     assert err_coarse > 100 * err

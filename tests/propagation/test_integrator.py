@@ -6,17 +6,10 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from orbitdeck.physics.elements import elements_to_cartesian
-from orbitdeck.propagation.integrator import EVENT_SIG, RHS_SIG, dop853
+from kepler_rhs import kepler_rhs
+from orbitdeck.propagation.integrator import EVENT_SIG, dop853
 
 MU = 4902.801056
-
-
-@nb.njit(RHS_SIG, cache=True)
-def _kepler(t, y, m, out):
-    r = np.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2)
-    mu = m[0][0]
-    out[0], out[1], out[2] = y[3], y[4], y[5]
-    out[3], out[4], out[5] = -mu * y[0] / r**3, -mu * y[1] / r**3, -mu * y[2] / r**3
 
 
 @nb.njit(EVENT_SIG, cache=True)
@@ -38,7 +31,7 @@ def _kepler_case():
 
 
 def _run(y0, t_end, t_out, rtol=1e-11, atol=1e-11, n_ev=1, terminal=(0, 0), direction=(0, 0), r_stop=0.0):
-    return dop853(_kepler, _z_and_radius, _model(r_stop), 0.0, y0, t_end, t_out, rtol, np.full(6, atol), 0.0,
+    return dop853(kepler_rhs, _z_and_radius, _model(r_stop), 0.0, y0, t_end, t_out, rtol, np.full(6, atol), 0.0,
                   n_ev, np.array(terminal, dtype=np.int64), np.array(direction, dtype=np.int64), 10**7)
 
 

@@ -9,8 +9,12 @@ refined on it by the Illinois-modified regula falsi.
 from __future__ import annotations
 
 import numba as nb
+import numpy as np
 
 DENSE_DOP853, DENSE_POLYNOMIAL = 0, 1
+# what a step's events ask of the integrator (the values of its STATUS_DONE, STATUS_TERMINAL_EVENT,
+# STATUS_EVENT_BUFFER_FULL)
+EVENTS_NONE, EVENTS_TERMINAL, EVENTS_BUFFER_FULL = 0, 1, 4
 
 
 @nb.njit(cache=True)
@@ -86,3 +90,31 @@ def locate_crossing(kind, D, y_old, event, m, k, t, hs, ga, gb, ytmp, g_tmp):
                 ga *= 0.5
             side = 1
     return xc
+
+
+@nb.njit(cache=True)
+def record_step_events(kind, D, y_old, event, m, t, hs, g_old, g_new, n_events, ev_terminal, ev_direction, root_t,
+                       ev_t, ev_k, ev_y, n_ev, ytmp, g_tmp):
+    """Locate every crossing of the step [t, t + hs] on its dense output and append them in time order
+    to (ev_t, ev_k, ev_y) from row n_ev. Returns (n_ev, status, t_stop): EVENTS_TERMINAL at a terminal
+    event (t_stop its time), EVENTS_BUFFER_FULL when the buffers are full (t_stop the first event left
+    out), else EVENTS_NONE (t_stop unused)."""
+    for k in range(n_events):
+        root_t[k] = np.inf
+        if event_crossed(g_old[k], g_new[k], ev_direction[k]):
+            root_t[k] = t + hs * locate_crossing(kind, D, y_old, event, m, k, t, hs, g_old[k], g_new[k], ytmp, g_tmp)
+    order = np.argsort(root_t[:n_events])
+    for q in range(n_events):
+        k = order[q]
+        if root_t[k] == np.inf:
+            break
+        if n_ev >= ev_t.shape[0]:
+            return n_ev, EVENTS_BUFFER_FULL, root_t[k]
+        dense_eval(kind, D, y_old, (root_t[k] - t) / hs, ytmp)
+        ev_t[n_ev] = root_t[k]
+        ev_k[n_ev] = k
+        ev_y[n_ev] = ytmp
+        n_ev += 1
+        if ev_terminal[k] != 0:
+            return n_ev, EVENTS_TERMINAL, root_t[k]
+    return n_ev, EVENTS_NONE, t + hs

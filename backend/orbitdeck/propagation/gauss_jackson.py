@@ -36,7 +36,7 @@ import numpy as np
 from numba import types
 
 from orbitdeck.propagation import integrator as itg
-from orbitdeck.propagation.dense_output import DENSE_POLYNOMIAL, event_crossed, locate_crossing
+from orbitdeck.propagation.dense_output import DENSE_POLYNOMIAL, event_crossed, record_step_events
 from orbitdeck.propagation.dense_output import polynomial_dense as _dense_eval
 from orbitdeck.propagation.integrator import MAX_EVENTS, MODEL_TYPE, EventType, RhsType
 
@@ -206,26 +206,11 @@ def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, k_last, t_last, y,
         if need_dense:
             _dense_polynomial(coef, acc, y_old, h, P)
         if n_cross > 0:
-            for e in range(n_events):
-                root_t[e] = np.inf
-                if event_crossed(g_old[e], g_new[e], ev_direction[e]):
-                    x = locate_crossing(DENSE_POLYNOMIAL, P, y_old, event, m, e, t_n, h, g_old[e], g_new[e],
-                                        ytmp, g_tmp)
-                    root_t[e] = t_n + x * h
-            order = np.argsort(root_t[:n_events])
-            for j in range(n_events):
-                e = order[j]
-                if root_t[e] == np.inf:
-                    break
-                _dense_eval(P, y_old, (root_t[e] - t_n) / h, ytmp)
-                ev_t[n_ev] = root_t[e]
-                ev_k[n_ev] = e
-                ev_y[n_ev] = ytmp
-                n_ev += 1
-                if ev_terminal[e] != 0:
-                    status = itg.STATUS_TERMINAL_EVENT
-                    t_stop = root_t[e]
-                    break
+            n_ev, ev_status, ev_stop = record_step_events(DENSE_POLYNOMIAL, P, y_old, event, m, t_n, h, g_old, g_new,
+                                                          n_events, ev_terminal, ev_direction, root_t, ev_t, ev_k,
+                                                          ev_y, n_ev, ytmp, g_tmp)
+            if ev_status != itg.STATUS_DONE:
+                status, t_stop = ev_status, ev_stop
         while out_i < n_out_total and t_out[out_i] <= t_stop:
             x = (t_out[out_i] - t_n) / h
             if x >= 1.0 - 1e-12:
@@ -256,7 +241,7 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
     :func:`orbitdeck.propagation.propagate.propagate` (``steps`` counts the Gauss-Jackson steps)."""
     from orbitdeck.physics.dynamics import state_rhs
     from orbitdeck.propagation.events import EventConfig, lunar_events
-    from orbitdeck.propagation.propagate import STATUS_TEXT, Trajectory, atol_vector, propagate
+    from orbitdeck.propagation.propagate import STATUS_TEXT, Trajectory, atol_vector, event_model, propagate
 
     rhs = itg.function_pointer(state_rhs if rhs is None else rhs)
     event_fn = itg.function_pointer(lunar_events)
@@ -266,11 +251,8 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
         return propagate(force_model, t0, y0, t_end, t_out, START_RTOL, START_ATOL_KM, progress, events, rhs,
                          chunks=1)
     wall = time.perf_counter()
-    pf, pi, grav, eph, rot, _ = force_model.model
-    m = (pf, pi, grav, eph, rot, events.extra())
-    labels = events.labels()
+    m, labels, term, direc = event_model(force_model, events)
     n_ev = len(labels)
-    term, direc = events.terminal(), events.direction()
     y = np.ascontiguousarray(y0, dtype=np.float64)
     n = y.size
     t_out = np.ascontiguousarray(t_out, dtype=np.float64)

@@ -24,7 +24,14 @@ import numba as nb
 import numpy as np
 from numba import types
 
-from orbitdeck.propagation.dense_output import DENSE_DOP853, event_crossed, locate_crossing
+from orbitdeck.propagation.dense_output import (
+    DENSE_DOP853,
+    EVENTS_BUFFER_FULL,
+    EVENTS_NONE,
+    EVENTS_TERMINAL,
+    event_crossed,
+    record_step_events,
+)
 from orbitdeck.propagation.dense_output import dop853_dense as _dense_eval
 
 f8 = types.float64
@@ -95,7 +102,8 @@ N_STAGES = 12
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 MAX_EVENTS = 8192
 
-STATUS_DONE, STATUS_TERMINAL_EVENT, STATUS_MAX_STEPS, STATUS_STEP_TOO_SMALL, STATUS_EVENT_BUFFER_FULL = 0, 1, 2, 3, 4
+STATUS_DONE, STATUS_TERMINAL_EVENT, STATUS_MAX_STEPS, STATUS_STEP_TOO_SMALL, STATUS_EVENT_BUFFER_FULL = (
+    EVENTS_NONE, EVENTS_TERMINAL, 2, 3, EVENTS_BUFFER_FULL)
 
 RESULT_TYPE = types.Tuple((mat, i8, vec, ivec, mat, i8, i8, i8, i8, f8, vec, f8))
 
@@ -273,31 +281,11 @@ def dop853_h(rhs, event, m, t0, y0, t_end, t_out, rtol, atol, h_max, n_events, e
                     F[3 + r, i] = hs * acc
         t_stop = t_new
         if n_cross > 0:
-            # Locate each crossing on the dense output
-            for k in range(n_events):
-                root_t[k] = np.inf
-                if not event_crossed(g_old[k], g_new[k], ev_direction[k]):
-                    continue
-                xc = locate_crossing(DENSE_DOP853, F, y, event, m, k, t, hs, g_old[k], g_new[k], ytmp, g_tmp)
-                root_t[k] = t + xc * hs
-            order = np.argsort(root_t[:n_events])
-            for q in range(n_events):
-                k = order[q]
-                if root_t[k] == np.inf:
-                    break
-                if n_ev >= MAX_EVENTS:
-                    status = STATUS_EVENT_BUFFER_FULL
-                    t_stop = root_t[k]
-                    break
-                _dense_eval(F, y, (root_t[k] - t) / hs, ytmp)
-                ev_t[n_ev] = root_t[k]
-                ev_k[n_ev] = k
-                ev_y[n_ev] = ytmp
-                n_ev += 1
-                if ev_terminal[k] != 0:
-                    status = STATUS_TERMINAL_EVENT
-                    t_stop = root_t[k]
-                    break
+            n_ev, ev_status, ev_stop = record_step_events(DENSE_DOP853, F, y, event, m, t, hs, g_old, g_new, n_events,
+                                                          ev_terminal, ev_direction, root_t, ev_t, ev_k, ev_y, n_ev,
+                                                          ytmp, g_tmp)
+            if ev_status != EVENTS_NONE:
+                status, t_stop = ev_status, ev_stop
         # Outputs inside (t, t_stop]
         while out_i < n_out_total and t_out[out_i] <= t_stop:
             if t_out[out_i] == t_new:

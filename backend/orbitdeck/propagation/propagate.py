@@ -41,6 +41,14 @@ def atol_vector(n: int, atol_km: float) -> np.ndarray:
     return atol
 
 
+def event_model(force_model, events: EventConfig | None):
+    """The compiled model tuple carrying the events' configuration, with their labels, terminal flags
+    and directions (the default events when ``events`` is None)."""
+    events = EventConfig() if events is None else events
+    pf, pi, grav, eph, rot, _ = force_model.model
+    return (pf, pi, grav, eph, rot, events.extra()), events.labels(), events.terminal(), events.direction()
+
+
 def propagate(
     force_model,
     t0: float,
@@ -60,12 +68,8 @@ def propagate(
     """Integrate ``rhs`` (default: the lunar state rhs) from t0 to t_end with outputs at ``t_out``."""
     rhs = itg.function_pointer(state_rhs if rhs is None else rhs)
     event_fn = itg.function_pointer(lunar_events)
-    events = EventConfig() if events is None else events
-    pf, pi, grav, eph, rot, _ = force_model.model
-    m = (pf, pi, grav, eph, rot, events.extra())
-    labels = events.labels()
+    m, labels, term, direc = event_model(force_model, events)
     n_ev = len(labels)
-    term, direc = events.terminal(), events.direction()
     y = np.ascontiguousarray(y0, dtype=np.float64)
     t_out = np.ascontiguousarray(t_out, dtype=np.float64)
     atol = atol_vector(y.size, atol_km) if atol is None else atol
