@@ -1,7 +1,7 @@
 """Gauss-Jackson against DOP853: the thesis Table 3.1 orbit, 20 days, LP165P 25x25, Moon only.
 
-For each Gauss-Jackson step and DOP853 tolerance: evaluations per day, wall time (median of
-repeats), cost per evaluation, and the final-position error against a DOP853 reference at rtol
+For each Gauss-Jackson step and DOP853 tolerance: evaluations per day, wall and CPU time (medians of
+repeats), CPU cost per evaluation, and the final-position error against a DOP853 reference at rtol
 5e-15 (its own error shown against rtol 1e-14). The floor line is the right-hand side alone
 called in a compiled loop: the distance of each integrator to the cost of its evaluations.
 Run: python benchmarks/multistep_bench.py [--repeat 5]
@@ -10,6 +10,7 @@ Run: python benchmarks/multistep_bench.py [--repeat 5]
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -42,12 +43,15 @@ def _rhs_loop(m, y0, n):
 
 
 def _median_run(fn, repeats):
-    walls, traj = [], None
+    """The result and the median wall and CPU (process) times: the CPU time is what the run itself spent,
+    robust to the other sessions on a shared machine."""
+    walls, cpus, traj = [], [], None
     for _ in range(repeats):
-        w = time.perf_counter()
+        w, c = time.perf_counter(), time.process_time()
         traj = fn()
         walls.append(time.perf_counter() - w)
-    return traj, statistics.median(walls)
+        cpus.append(time.process_time() - c)
+    return traj, statistics.median(walls), statistics.median(cpus)
 
 
 def main() -> None:
@@ -66,15 +70,15 @@ def main() -> None:
     m = (pf, pi, grav, eph, rot, ev.extra())
     _rhs_loop(m, y0, 10)
     n_floor = 200_000
-    _, floor_wall = _median_run(lambda: _rhs_loop(m, y0, n_floor), args.repeat)
-    floor_us = 1e6 * floor_wall / n_floor
+    _, _, floor_cpu = _median_run(lambda: _rhs_loop(m, y0, n_floor), args.repeat)
+    floor_us = 1e6 * floor_cpu / n_floor
     propagate_gauss_jackson(fm, 0.0, y0, 3600.0, np.array([0.0, 3600.0]))  # load the compiled code
     ref = propagate(fm, 0.0, y0, T, t_out, rtol=5e-15, atol_km=5e-15, chunks=1)
     ref2 = propagate(fm, 0.0, y0, T, t_out, rtol=1e-14, atol_km=1e-14, chunks=1)
     print(f"20 d LP165P 25x25 Moon only; reference DOP853 rtol 5e-15 ({ref.rhs_evaluations} evaluations), its own "
           f"error vs rtol 1e-14: {1000 * np.linalg.norm(ref.y[-1, :3] - ref2.y[-1, :3]):.5f} m")
-    print(f"floor: right-hand side alone {floor_us:.3f} µs per evaluation")
-    print(f"{'integrator':<28} {'evals':>8} {'evals/day':>10} {'wall s':>8} {'µs/eval':>8} {'× floor':>8} "
+    print(f"floor: right-hand side alone {floor_us:.3f} µs (CPU) per evaluation; load average {os.getloadavg()[0]:.1f}")
+    print(f"{'integrator':<28} {'evals':>8} {'evals/day':>10} {'wall s':>8} {'cpu s':>8} {'µs/eval':>8} {'× floor':>8} "
           f"{'final pos err m':>16}")
     rows = [(f"gauss_jackson step {h:g} s", lambda h=h: propagate_gauss_jackson(fm, 0.0, y0, T, t_out, step_s=h,
                                                                                events=ev, chunks=50))
@@ -83,10 +87,10 @@ def main() -> None:
                                                                events=ev, chunks=50))
              for rt in (1e-12, 2e-13, 1e-13, 3e-14)]
     for name, fn in rows:
-        traj, wall = _median_run(fn, args.repeat)
+        traj, wall, cpu = _median_run(fn, args.repeat)
         err_m = 1000 * np.linalg.norm(traj.y[-1, :3] - ref.y[-1, :3])
-        us = 1e6 * wall / traj.rhs_evaluations
-        print(f"{name:<28} {traj.rhs_evaluations:>8d} {traj.rhs_evaluations / SPAN_DAYS:>10.0f} {wall:>8.3f} "
+        us = 1e6 * cpu / traj.rhs_evaluations
+        print(f"{name:<28} {traj.rhs_evaluations:>8d} {traj.rhs_evaluations / SPAN_DAYS:>10.0f} {wall:>8.3f} {cpu:>8.3f} "
               f"{us:>8.3f} {us / floor_us:>8.2f} {err_m:>16.5f}")
 
 
