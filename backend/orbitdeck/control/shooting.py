@@ -90,11 +90,12 @@ def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: 
 
 def converges_next(history: list[float]) -> bool:
     """Whether the next Newton iterate is expected to meet the tolerance (scaled residual ≤ 1): the
-    last reduction rate repeated, with a margin of 10 (measured on the thesis' 50-day arcs: the
-    rate-repeated forecast is within 1.3x of the outcome, or pessimistic)."""
+    last reduction ratio q applied as q^1.5 (between a repeated linear rate, q, and quadratic
+    convergence, q²), with a margin of 10. On the thesis' 50-day arcs (q ≈ 1e-4, last residual 2-90)
+    and the 365-day campaign's (q ≈ 2e-3, last residual 500-650) it foresees every final iterate."""
     if len(history) < 2 or history[-2] <= 0.0:
         return False
-    return 10.0 * history[-1] * (history[-1] / history[-2]) < 1.0
+    return 10.0 * history[-1] * (history[-1] / history[-2]) ** 1.5 < 1.0
 
 
 def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
@@ -105,8 +106,9 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     the variational columns (13-D instead of 85-D: 55 % of the CPU time); if it does not converge after
     all, it is integrated again with them for the next Newton step. ``final_jacobian`` keeps the
     columns on every iterate (for callers that use the converged arc's Jacobian). Only an iterate
-    forecast to converge is sampled at ``t_out`` (dense output: 3 more evaluations per step); an
-    accepted arc without its samples is integrated once more with them."""
+    forecast to converge, or a nonzero first guess (a warm start), is sampled at ``t_out`` (dense
+    output: 3 more evaluations per step); an accepted arc without its samples is integrated once
+    more with them."""
     wall = time.perf_counter()
     z = problem.guess()
     history: list[float] = []
@@ -121,7 +123,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         nfev += res.rhs_evaluations
         return res
 
-    cur = run(z, use_stm, samples=False)
+    cur = run(z, use_stm, samples=bool(np.any(z)))  # a warm start may be accepted as it is
     if not cur.ok:
         return ArcSolution(False, 0, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
                            f"integration failed (status {cur.status})")
