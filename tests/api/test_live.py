@@ -40,12 +40,16 @@ def test_same_idempotency_key_returns_the_first_job(client):
     wait_for(client, ids.pop())
 
 
-def test_partial_histories_grow_while_the_job_runs(client):
+def long_job_spec() -> dict:
     spec = _spec(10.0)     # ≈ 4 s of computing on one core: long enough to watch
     spec["gravity"] = {"model": "LP165P", "degree": 80, "order": 80}
-    job = client.post("/api/jobs", json=spec, params={"cache": False}).json()["id"]
+    return spec
+
+
+def follow_partials(client, job: str, timeout: float = 120.0) -> tuple[list[int], set, dict]:
+    """Poll the job's partial histories until it ends: (chunk counters seen, phases, samples)."""
     since, seen, phases, samples = 0, [], set(), {"t_s": [], "a_km": []}
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         live = client.get(f"/api/jobs/{job}/partial", params={"since": since}).json()
         if live["status"] not in ("queued", "running"):
@@ -60,9 +64,10 @@ def test_partial_histories_grow_while_the_job_runs(client):
                 assert live["eta_s"] >= 0 and "computing" in live["text"]
         since = live["next"]
         time.sleep(0.3)
-    assert wait_for(client, job)["status"] == "succeeded"
-    assert len(seen) >= 3, seen             # at least three growing updates before the end
-    assert "computing" in phases
+    return seen, phases, samples
+
+
+def assert_partials_are_the_results_samples(client, job: str, samples: dict) -> None:
     full = client.get(f"/api/jobs/{job}/result").json()
     t = np.asarray(full["t_s"])
     idx = np.searchsorted(t, samples["t_s"])
@@ -70,4 +75,13 @@ def test_partial_histories_grow_while_the_job_runs(client):
     np.testing.assert_allclose(samples["a_km"], np.asarray(full["elements"]["a_km"])[idx], rtol=1e-12)
     done = client.get(f"/api/jobs/{job}/partial").json()
     assert done["status"] == "succeeded" and done["histories"] is None
+
+
+def test_partial_histories_grow_while_the_job_runs(client):
+    job = client.post("/api/jobs", json=long_job_spec(), params={"cache": False}).json()["id"]
+    seen, phases, samples = follow_partials(client, job)
+    assert wait_for(client, job)["status"] == "succeeded"
+    assert len(seen) >= 3, seen             # at least three growing updates before the end
+    assert "computing" in phases
+    assert_partials_are_the_results_samples(client, job, samples)
     assert client.get("/api/jobs/nope/partial").status_code == 404

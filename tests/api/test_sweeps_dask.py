@@ -10,6 +10,7 @@ import pytest
 
 from orbitdeck.jobs.presets import load_preset
 from tests.api.conftest import REPO, Server, submit, wait_for
+from tests.api.test_live import assert_partials_are_the_results_samples, follow_partials, long_job_spec
 from tests.api.selftest_kind import expected_x
 
 FINISHED = ("succeeded", "failed", "cancelled")
@@ -123,3 +124,15 @@ def test_dask_progress_cancel_and_failure(dask_server):
         bad = submit(c, {"kind": "selftest", "steps": 2, "step_s": 0.0, "fail": True}, cache=False)
         failed = wait_for(c, bad, timeout=30)
         assert failed["status"] == "failed" and "selftest asked to fail" in failed["error"]["msg"]
+
+
+def test_dask_job_streams_its_live_histories(dask_server):
+    """A Dask worker sends its partial records as worker events; the API appends them to the
+    job's partial file, so the page's live plots grow as with the local pool."""
+    with dask_server.client() as c:
+        job = c.post("/api/jobs", json=long_job_spec(), params={"cache": False}).json()["id"]
+        seen, phases, samples = follow_partials(c, job)
+        assert wait_for(c, job)["status"] == "succeeded"
+        assert len(seen) >= 3, seen
+        assert "computing" in phases
+        assert_partials_are_the_results_samples(c, job, samples)

@@ -1,6 +1,7 @@
 """Jobs as tasks on a ``dask.distributed`` scheduler (workers may be on other machines).
 
-Progress travels as worker events (``log_event``) to the client, cancellation as a
+Progress and the live histories' records travel as worker events (``log_event``) to the client
+(which appends the records to the job's partial file on the results volume), cancellation as a
 ``distributed.Event`` the job's progress callback checks; results come back to the API process,
 which writes the files (on the results volume every replica reads).
 
@@ -32,6 +33,7 @@ from orbitdeck.execution.worker_common import (
     job_error_reply,
     stall_failure,
 )
+from orbitdeck.jobs.partials import PartialSender, append_partial, remove_partial
 from orbitdeck.jobs.results import ResultFiles
 
 log = logging.getLogger("orbitdeck.executors")
@@ -72,8 +74,11 @@ def dask_run_job(job_id: str, spec: dict, plugins: list[str], time_limit_s: floa
                 {"job_id": job_id, "event": "progress", "fraction": float(fraction), "message": str(message)[:300]},
             )
 
+    live = PartialSender(progress, lambda record: worker.log_event(
+        _PROGRESS_TOPIC, {"job_id": job_id, "event": "partial", "record": record}))  # live histories for the page
     try:
-        result = run_job(spec, progress)
+        live.phase("loading kernels")
+        result = run_job(spec, live)
     except JobCancelled:
         return ("__cancelled__", None, None)
     return (str(result.get("status", "")), summarize_result(result), result)
@@ -202,7 +207,9 @@ class DaskExecutor:
         with self.lock:
             if job_id not in self.futures:
                 return
-            if msg.get("event") == "started":
+            if msg.get("event") == "partial":
+                record = msg.get("record")
+            elif msg.get("event") == "started":
                 self.workers_of[job_id] = msg.get("worker", "")
                 first = job_id not in self.started
                 self.started[job_id] = time.monotonic()
@@ -213,6 +220,10 @@ class DaskExecutor:
                 if self.advanced.get(job_id, (0.0, None, None))[1:] != seen:
                     self.advanced[job_id] = (time.monotonic(), *seen)
                 return
+        if msg.get("event") == "partial":  # the first record of a run ("loading kernels") starts the file afresh
+            if isinstance(record, dict):
+                append_partial(self.results.root, job_id, record, truncate=record.get("phase") == "loading kernels")
+            return
         if first:
             self.finishers.submit(self._mark_started, job_id)
 
@@ -233,6 +244,12 @@ class DaskExecutor:
             fut.cancel()
 
     def _finish(self, job_id: str, fut) -> None:
+        try:
+            self._record_outcome(job_id, fut)
+        finally:  # the live histories end with the job, however it ended
+            remove_partial(self.results.root, job_id)
+
+    def _record_outcome(self, job_id: str, fut) -> None:
         with self.lock:
             if self.futures.get(job_id) is not fut:
                 return
@@ -264,6 +281,7 @@ class DaskExecutor:
             self.store.finish_failed(job_id, *failure)
             return
         try:
+            append_partial(self.results.root, job_id, {"phase": "writing result", "wall": time.time()})
             self.results.write(job_id, result)
         except Exception as exc:
             log.exception("writing the result of job %s", job_id)

@@ -4,7 +4,9 @@ The worker appends what it has computed to ``<results_dir>/partial/<job_id>.json
 line per phase change (``{"phase": "loading kernels", "wall": unix s}``) and one per chunk of
 samples (``{"chunk": k, "t_s": [...], "elements": {...}, ...}``, the same keys and units as the
 final result's histories). The results folder is the volume every replica shares, so any API
-process can serve ``GET /api/jobs/{id}/partial?since=k`` whichever machine runs the job. A line
+process can serve ``GET /api/jobs/{id}/partial?since=k`` whichever machine runs the job. A Dask
+worker (which may not see that volume) sends the same records as worker events instead
+(:class:`PartialSender`); the API process following the job appends them (:func:`append_partial`). A line
 is written with one ``write`` on an append-only file; a reader ignores a last line without its
 newline (still being written). The file is removed when the job's result is written.
 
@@ -47,18 +49,12 @@ def _plain(value: Any) -> Any:
     return value
 
 
-class PartialRecorder:
-    """The worker's progress callback with a ``partial`` sink: forwards progress to ``progress``
-    and appends phases and sample chunks to the job's partial file."""
+class _PartialSink:
+    """A progress callback with a ``partial`` sink: forwards progress to ``progress`` and hands
+    phases and sample chunks, as records, to :meth:`_line` (a file, or a message to the API)."""
 
-    def __init__(self, progress: Callable[[float, str], None], results_root: Path | str, job_id: str):
+    def __init__(self, progress: Callable[[float, str], None]):
         self.progress = progress
-        self.path = partial_path(results_root, job_id)
-        try:  # a re-run of a recovered job starts afresh; no writable folder: the job runs without live histories
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
-        except OSError:
-            self.fd = None
         self.chunks = 0
         self.computing = False
         self.fraction, self.message = 0.0, ""
@@ -71,12 +67,7 @@ class PartialRecorder:
         self.progress(fraction, message)
 
     def _line(self, record: dict) -> None:
-        if self.fd is None:
-            return
-        try:
-            os.write(self.fd, orjson.dumps(record, option=orjson.OPT_SERIALIZE_NUMPY) + b"\n")
-        except OSError:  # disk full: the live histories stop, the job goes on
-            self.close(remove=True)
+        raise NotImplementedError
 
     def phase(self, name: str) -> None:
         """A named phase of the run ("loading kernels", "computing", "writing result")."""
@@ -84,22 +75,82 @@ class PartialRecorder:
 
     def partial(self, histories: dict) -> None:
         """One chunk of samples in result units (``t_s`` plus histories of the same length)."""
-        if self.fd is None or not len(histories.get("t_s", ())):
+        if not len(histories.get("t_s", ())):
             return
         # the loops emit a chunk just before reporting its progress: the fraction recorded is the previous one
         self._line({"chunk": self.chunks, "wall": time.time(), "fraction": self.fraction, "message": self.message,
                     **_plain(histories)})
         self.chunks += 1
 
+
+class PartialRecorder(_PartialSink):
+    """The local worker's recorder: appends the records to the job's partial file itself."""
+
+    def __init__(self, progress: Callable[[float, str], None], results_root: Path | str, job_id: str):
+        super().__init__(progress)
+        self.path = partial_path(results_root, job_id)
+        try:  # a re-run of a recovered job starts afresh; no writable folder: the job runs without live histories
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC | os.O_APPEND, 0o644)
+        except OSError:
+            self.fd = None
+
+    def _line(self, record: dict) -> None:
+        if self.fd is None:
+            return
+        try:
+            os.write(self.fd, orjson.dumps(record, option=orjson.OPT_SERIALIZE_NUMPY) + b"\n")
+        except OSError:  # disk full: the live histories stop, the job goes on
+            self.close(remove=True)
+
+    def partial(self, histories: dict) -> None:
+        if self.fd is not None:
+            super().partial(histories)
+
     def close(self, remove: bool = True) -> None:
         if self.fd is not None:
             os.close(self.fd)
             self.fd = None
         if remove:
-            try:
-                self.path.unlink(missing_ok=True)
-            except OSError:
-                pass
+            remove_partial(self.path.parent.parent, self.path.stem)
+
+
+class PartialSender(_PartialSink):
+    """A remote (Dask) worker's recorder: each record goes to ``send`` (a worker event); the API
+    process that follows the job appends it with :func:`append_partial`, so the worker needs no
+    access to the results volume."""
+
+    def __init__(self, progress: Callable[[float, str], None], send: Callable[[dict], None]):
+        super().__init__(progress)
+        self.send = send
+
+    def _line(self, record: dict) -> None:
+        try:
+            self.send(record)
+        except Exception:  # a lost event loses a chunk of the live view, never the job
+            pass
+
+
+def append_partial(results_root: Path | str, job_id: str, record: dict, truncate: bool = False) -> None:
+    """Append one record (a phase or a chunk) to the job's partial file; ``truncate`` starts it afresh."""
+    path = partial_path(results_root, job_id)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        flags = os.O_WRONLY | os.O_CREAT | os.O_APPEND | (os.O_TRUNC if truncate else 0)
+        fd = os.open(path, flags, 0o644)
+        try:
+            os.write(fd, orjson.dumps(record, option=orjson.OPT_SERIALIZE_NUMPY) + b"\n")
+        finally:
+            os.close(fd)
+    except OSError:  # no writable folder: the job runs without live histories
+        pass
+
+
+def remove_partial(results_root: Path | str, job_id: str) -> None:
+    try:
+        partial_path(results_root, job_id).unlink(missing_ok=True)
+    except (OSError, ValueError):
+        pass
 
 
 class _Converting:
