@@ -153,8 +153,15 @@ function fillPresets() {
   const byKind = new Map();
   for (const p of state.presets) { if (!byKind.has(p.kind)) byKind.set(p.kind, []); byKind.get(p.kind).push(p); }
   for (const [kind, list] of byKind) {
-    sel.append(el("optgroup", { label: kind }, list.map((p) => el("option", { value: p.name, title: [p.title, p.source].filter(Boolean).join(" — "), text: presetLabel(p) }))));
+    sel.append(el("optgroup", { label: kind }, list.map((p) => el("option", { value: p.name, title: [p.title, p.source, runTimeText(p)].filter(Boolean).join(" — "), text: [presetLabel(p), runTimeText(p)].filter(Boolean).join(" · ") }))));
   }
+}
+
+/** "≈ 12 s" / "≈ 3.5 min": the preset's measured compute time (GET /api/presets expected_run_s), or "" when not measured. */
+function runTimeText(p) {
+  const s = p.expected_run_s;
+  if (typeof s !== "number") return "";
+  return s < 1 ? "< 1 s" : s < 90 ? `≈ ${fmt(s, 2)} s` : `≈ ${fmt(s / 60, 2)} min`;
 }
 
 /** A preset's short, complete name in the picker ("Thesis Fig 5.22 50 days · 50 d"); the long title is shown below it. */
@@ -173,7 +180,7 @@ function pickPreset(name) {
   meta.replaceChildren();
   if (p) {
     meta.append(el("strong", { class: "preset-title", text: p.title || p.name }), document.createTextNode(" "),
-      el("span", { text: [p.source, p.notes].filter(Boolean).join(" — ") }));
+      el("span", { text: [p.source, p.notes, p.expected_run_s != null ? `runs in ${runTimeText(p)} (${p.run_time_note})` : ""].filter(Boolean).join(" — ") }));
     meta.title = p.name;
     loadSpec(p.spec, { source: `Loaded preset ${p.name}.`, label: p.spec?.name || p.title || p.name });
   }

@@ -19,7 +19,7 @@ from orbitdeck.execution.store import JobStore
 from tests.api.conftest import DATABASES
 
 LEGACY_SCHEMA = Path(__file__).with_name("data") / "store_schema_before_migrations.sql"
-HEAD = "0002"
+HEAD = "0003"
 
 
 @pytest.fixture(params=DATABASES)
@@ -98,6 +98,8 @@ def test_migrations_upgrade_a_populated_database_on_both_databases(store_url):
         upgrade(store.engine)
         assert current_revision(store.engine) == HEAD
         _check_kept(store, legacy)
+        studies = {c["name"] for c in inspect(store.engine).get_columns("studies")}  # 0003
+        assert {"request_json", "state_json", "owner", "lease_until", "cancel_requested"} <= studies
         upgrade(store.engine)  # a second replica starting: nothing to do, nothing lost
         assert store.get("a" * 32)["status"] == "succeeded"
     finally:

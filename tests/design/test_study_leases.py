@@ -4,13 +4,15 @@ from __future__ import annotations
 
 from datetime import timedelta
 
-from sqlalchemy import create_engine, update
+from sqlalchemy import update
 
+from orbitdeck.execution.store import JobStore
 from orbitdeck.execution.studies import StudyRow, StudyStore, _now
 
 
 def test_a_study_is_claimed_by_one_owner_until_its_lease_runs_out(tmp_path):
-    store = StudyStore(create_engine(f"sqlite:///{tmp_path / 'db.sqlite3'}"))
+    jobs = JobStore(f"sqlite:///{tmp_path / 'db.sqlite3'}")  # its migrations make the studies table
+    store = StudyStore(jobs.engine)
     sid = store.create("trade", None, {}, {"cells": []}, owner="replica-a")
     assert not store.claim(sid, "replica-b")          # held by a
     assert store.claim(sid, "replica-a")              # the holder may renew by claiming

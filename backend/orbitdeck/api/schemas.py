@@ -81,6 +81,8 @@ class Preset(BaseModel):
     title: str
     source: str
     spec: dict[str, Any]
+    expected_run_s: float | None = Field(None, description="compute time measured for this preset [s] (warm worker, no queue)")
+    run_time_note: str = Field("", description="the machine and date expected_run_s was measured on")
 
 
 class Health(BaseModel):

@@ -73,7 +73,7 @@ def _now() -> datetime:
 
 class StudyStore:
     def __init__(self, engine):
-        _Base.metadata.create_all(engine)
+        """``engine``: the job store's, whose migrations (0003) create the studies table."""
         self._session = sessionmaker(engine, expire_on_commit=False)
 
     def create(self, kind: str, name: str | None, request: dict, state: dict, status: str = "queued",

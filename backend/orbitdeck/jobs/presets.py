@@ -1,14 +1,16 @@
 """Ready job specs for the seeds' cases: ``data/presets/NAME.json``.
 
 A preset file is a job spec plus optional descriptive keys ``title`` and ``source``
-(the seed's table or figure), which are stripped before validation.
+(the seed's table or figure), which are stripped before validation. ``data/preset_run_times.json``
+holds each preset's measured compute time (``benchmarks/preset_run_times.py --write``),
+served as ``expected_run_s`` with the machine it was measured on.
 """
 
 from __future__ import annotations
 
 import json
 
-from orbitdeck.paths import presets_dir
+from orbitdeck.paths import data_dir, presets_dir
 
 META_KEYS = ("title", "source", "notes")
 
@@ -26,8 +28,22 @@ def load_preset(name: str) -> dict:
     return {k: v for k, v in data.items() if k not in META_KEYS}
 
 
+def run_times_path():
+    return data_dir() / "preset_run_times.json"
+
+
+def _run_times() -> tuple[dict, str]:
+    try:
+        record = json.loads(run_times_path().read_text())
+    except (OSError, ValueError):
+        return {}, ""
+    measured = f"measured on {record.get('measured_on', '?')}, {record.get('date', '?')}"
+    return record.get("seconds", {}), measured
+
+
 def list_presets() -> list[dict]:
     out = []
+    seconds, measured = _run_times()
     for path in sorted(presets_dir().glob("*.json")):
         data = json.loads(path.read_text())
         out.append(
@@ -37,6 +53,8 @@ def list_presets() -> list[dict]:
                 "title": data.get("title", ""),
                 "source": data.get("source", ""),
                 "spec": {k: v for k, v in data.items() if k not in META_KEYS},
+                "expected_run_s": seconds.get(path.stem),
+                "run_time_note": measured if path.stem in seconds else "",
             }
         )
     return out

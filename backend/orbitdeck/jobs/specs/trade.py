@@ -65,21 +65,27 @@ def _base_control(base: dict, field: str = "base") -> dict:
     return model.model_dump(mode="json")
 
 
-class MassThrusterMap(StrictModel):
-    """Spacecraft mass × thruster: one child control job per cell (verdict, peak-thrust ratio, propellant/year)."""
+class _OnControlSpec(StrictModel):
+    """A request built on a control spec ``base`` (validated, defaults filled in), with a name."""
 
-    map: Literal["mass-thruster"] = "mass-thruster"
     name: str | None = Field(None, max_length=200)
-    base: dict[str, Any] = Field(description="control spec of every cell (orbit, controller, duration)")
-    masses_kg: list[Annotated[float, Field(gt=0.0, le=1e6)]] = Field(
-        min_length=1, max_length=50, description="initial (wet) masses [kg]")
-    thrusters: list[ThrusterChoice] = Field(min_length=1, max_length=50, description="catalog thrusters and counts")
-    propellant_fraction: float = Field(0.3, gt=0.0, lt=1.0, description="propellant / wet mass of every cell [-]")
+    base: dict[str, Any] = Field(description="control spec")
 
     @field_validator("base")
     @classmethod
     def _base_is_control(cls, base):
         return _base_control(base)
+
+
+class MassThrusterMap(_OnControlSpec):
+    """Spacecraft mass × thruster: one child control job per cell (verdict, peak-thrust ratio, propellant/year)."""
+
+    map: Literal["mass-thruster"] = "mass-thruster"
+    base: dict[str, Any] = Field(description="control spec of every cell (orbit, controller, duration)")
+    masses_kg: list[Annotated[float, Field(gt=0.0, le=1e6)]] = Field(
+        min_length=1, max_length=50, description="initial (wet) masses [kg]")
+    thrusters: list[ThrusterChoice] = Field(min_length=1, max_length=50, description="catalog thrusters and counts")
+    propellant_fraction: float = Field(0.3, gt=0.0, lt=1.0, description="propellant / wet mass of every cell [-]")
 
     @model_validator(mode="after")
     def _check(self):
@@ -89,11 +95,10 @@ class MassThrusterMap(StrictModel):
         return self
 
 
-class InclinationThrustMap(StrictModel):
+class InclinationThrustMap(_OnControlSpec):
     """Floors vs inclination: analytic curves (several node-rate models) beside short numerical runs."""
 
     map: Literal["inclination-thrust"] = "inclination-thrust"
-    name: str | None = Field(None, max_length=200)
     base: dict[str, Any] = Field(description="control spec giving the orbit, the force model and the Sun-synchronous "
                                              "rate; the numerical cells propagate it uncontrolled")
     inclinations_deg: Axis = Field(default_factory=lambda: Axis(min=80.0, max=150.0, count=141),
@@ -103,11 +108,6 @@ class InclinationThrustMap(StrictModel):
         description="inclinations of the numerical runs [deg] (the natural Sun-synchronous inclination is added)")
     numeric_duration_days: float = Field(1.0, gt=0.0, le=30.0, description="length of each numerical run [day]")
     mass_kg: float = Field(1000.0, gt=0.0, le=1e6, description="spacecraft mass of the thrust floor [kg]")
-
-    @field_validator("base")
-    @classmethod
-    def _base_is_control(cls, base):
-        return _base_control(base)
 
     @model_validator(mode="after")
     def _check(self):
@@ -193,11 +193,10 @@ class DesignRequirements(StrictModel):
         return self
 
 
-class DesignRequest(StrictModel):
+class DesignRequest(_OnControlSpec):
     """Inverse design: the controller settings meeting ``requirements`` at the least propellant."""
 
     kind: Literal["design"] = "design"
-    name: str | None = Field(None, max_length=200)
     base: dict[str, Any] = Field(description="control spec with a propulsion block (the thruster and masses)")
     requirements: DesignRequirements
     variables: dict[str, Variable] = Field(
@@ -206,11 +205,6 @@ class DesignRequest(StrictModel):
     scan_points: int = Field(6, ge=2, le=40, description="first, parallel scan: values per variable [-]")
     max_trials: int = Field(30, ge=2, le=200, description="most child runs in all [-]")
     tolerance: float = Field(0.02, gt=0.0, le=1.0, description="optimizer tolerance on each normalized variable [-]")
-
-    @field_validator("base")
-    @classmethod
-    def _base_is_control(cls, base):
-        return _base_control(base)
 
     @model_validator(mode="after")
     def _check(self):
