@@ -10,10 +10,11 @@ from __future__ import annotations
 
 import math
 import os
+import tempfile
 import time
 from typing import Annotated, Literal, Union
 
-from pydantic import Field, TypeAdapter
+from pydantic import Field, TypeAdapter, field_validator
 
 from orbitdeck.jobs import runner, specs
 from orbitdeck.jobs.specs.common import StrictModel
@@ -27,8 +28,20 @@ class SelftestSpec(StrictModel):
     value: float = Field(1.0, ge=-1e6, le=1e6, description="amplitude [-]")
     fail: bool = Field(False, description="raise an error at the end")
     record: str | None = Field(
-        None, max_length=400, description="append 'start|end <name> <pid>' lines to this file (counts executions)"
+        None, max_length=400,
+        description="append 'start|end <name> <pid>' lines to this file (counts executions): an absolute "
+                    "path ending in .log inside the system's temporary folder",
     )
+
+    @field_validator("record")
+    @classmethod
+    def _inside_the_temporary_folder(cls, path):
+        # the fuzz tests post arbitrary strings here: never a file in the working directory
+        root = os.path.realpath(tempfile.gettempdir())
+        if path is not None and not (os.path.isabs(path) and path.endswith(".log")
+                                     and os.path.realpath(path).startswith(root + os.sep)):
+            raise ValueError(f"record = {path!r}; allowed: an absolute path ending in .log inside {root}")
+        return path
 
 
 def _record(spec: "SelftestSpec", event: str) -> None:
