@@ -94,8 +94,8 @@ class Gravity(StrictModel):
         description="LP165P or a .sha/.gfc/.cof file name under data/gravity (a plain file name: letters, "
         "digits, '_', '.', '+', '-'; at most 64 characters)",
     )
-    degree: int = Field(25, ge=0, le=400, description="maximum degree l_max")
-    order: int = Field(25, ge=0, le=400, description="maximum order m_max")
+    degree: int = Field(25, ge=0, le=400, description="maximum degree l_max (at most the model file's degree: LP165P 165)")
+    order: int = Field(25, ge=0, le=400, description="maximum order m_max (at most the degree)")
 
     @model_validator(mode="after")
     def _fits_file(self):
