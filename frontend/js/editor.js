@@ -153,7 +153,7 @@ function fillPresets() {
   const byKind = new Map();
   for (const p of state.presets) { if (!byKind.has(p.kind)) byKind.set(p.kind, []); byKind.get(p.kind).push(p); }
   for (const [kind, list] of byKind) {
-    sel.append(el("optgroup", { label: kind }, list.map((p) => el("option", { value: p.name, title: [p.title, p.source, runTimeText(p)].filter(Boolean).join(" — "), text: [presetLabel(p), runTimeText(p)].filter(Boolean).join(" · ") }))));
+    sel.append(el("optgroup", { label: kind }, list.map((p) => el("option", { value: p.name, title: [p.title, p.source, runTimeText(p)].filter(Boolean).join(" — "), text: presetLabel(p) }))));
   }
 }
 

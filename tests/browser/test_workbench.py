@@ -29,6 +29,7 @@ def test_opens_on_a_short_thesis_case_with_basic_fields(editor):
     pg = editor.page
     assert pg.input_value("#preset-select") == START
     assert "Thesis" in pg.inner_text("#preset-meta")
+    assert re.search(r"runs in (≈ [\d.]+ (s|min)|< 1 s) \(measured on \d+ cores", pg.inner_text("#preset-meta"))  # data/preset_run_times.json
     assert pg.input_value('input[name="duration_days"]') == "0.03"
     for path in ("duration_days", "output_step_s", "initial.elements.a_km", "controller.mode",
                  "controller.weights.w1", "controller.weights.w3", "controller.switch_latitude_deg"):
