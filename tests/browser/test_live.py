@@ -36,19 +36,21 @@ def test_partial_histories_grow_before_the_job_ends(editor):
     pg = editor.page
     pick_preset(pg, PROPAGATE)
     pg.locator("#advanced-toggle").click()
-    pg.fill('input[name="duration_days"]', "10")           # 10 days at 80×80: seconds of computing, in 50 chunks
+    pg.fill('input[name="duration_days"]', "25")           # 25 days at 80×80: seconds of computing, in 50 chunks
     pg.fill('input[name="gravity.degree"]', "80")
     pg.fill('input[name="gravity.order"]', "80")
     pg.locator("#advanced-toggle").click()
     click_run(pg)
-    pg.wait_for_function("() => Number(document.querySelector('#result-body').dataset.liveUpdates || 0) >= 3", timeout=90_000)
-    status = pg.get_attribute("#progress", "data-status")
-    message = pg.inner_text("#run-message")
+    # the page's state read at the moment of the third update (not a round trip later, when a fast machine may be done)
+    seen = pg.wait_for_function("""() => {
+        if (Number(document.querySelector('#result-body').dataset.liveUpdates || 0) < 3) return null;
+        const p = document.getElementById('live-elements');
+        return { status: document.querySelector('#progress').dataset.status, message: document.querySelector('#run-message').innerText,
+                 n: p ? p.data[0].x.length : 0, names: p ? p.data.length : 0 }; }""", timeout=90_000).json_value()
     editor.shot("live_01_growing")
-    assert status == "running", status                      # three updates seen while it still runs
-    assert re.search(r"computing: \d+ % of the simulated span", message), message
-    live = pg.evaluate("() => { const p = document.getElementById('live-elements'); return { n: p.data[0].x.length, names: p.data.length }; }")
-    assert live["n"] > 10 and live["names"] == 4             # a, e, i, Ω growing in place
+    assert seen["status"] == "running", seen                 # three updates seen while it still runs
+    assert re.search(r"computing: \d+ % of the simulated span", seen["message"]), seen
+    assert seen["n"] > 10 and seen["names"] == 4             # a, e, i, Ω growing in place
     assert wait_finished(pg) == "succeeded"
     pg.wait_for_selector("#result-body[data-rendered=true]", state="attached", timeout=60_000)
     log = pg.evaluate("window.orbitdeck.liveUpdates")

@@ -47,8 +47,8 @@ def run_example(server, name: str, tmp_path_factory) -> tuple[dict[str, tuple[fl
     assert proc.returncode == 0, f"{name} exited {proc.returncode}\nstdout:\n{proc.stdout}\nstderr:\n{proc.stderr}"
     figures: dict[str, tuple[float, str]] = {}
     for line in proc.stdout.splitlines():
-        # every printed number carries a unit: no line may end in a bare number
-        assert not BARE_NUMBER.search(line), f"{name}: number without a unit: {line!r}"
+        # every printed number carries a unit: no line may end in a bare number (a link's random token may end in a digit)
+        assert not BARE_NUMBER.search(re.sub(r"https?://\S+$", "", line)), f"{name}: number without a unit: {line!r}"
         m = LINE.match(line)
         if m:
             figures[m["label"].strip()] = (float(m["value"]), m["unit"])
