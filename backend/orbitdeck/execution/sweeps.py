@@ -15,10 +15,10 @@ import math
 from typing import Any
 
 import numpy as np
-from pydantic import Field, ValidationError, model_validator
+from pydantic import Field, model_validator
 
 from orbitdeck.jobs.specs import SpecError, parse_spec
-from orbitdeck.jobs.specs.common import StrictModel, spec_error_from_validation
+from orbitdeck.jobs.specs.common import StrictModel, validate_object
 
 _SKIP_SUMMARY = {"spec", "units", "stats", "code_version", "kind", "status", "plots"}
 
@@ -74,12 +74,7 @@ class SweepRequest(StrictModel):
 
 
 def parse_sweep(data: Any) -> SweepRequest:
-    if not isinstance(data, dict):
-        raise SpecError.single("(sweep)", type(data).__name__, "a sweep must be a JSON object")
-    try:
-        return SweepRequest.model_validate(data)
-    except ValidationError as exc:
-        raise spec_error_from_validation(exc) from None
+    return validate_object(data, "(sweep)", "a sweep", SweepRequest.model_validate)
 
 
 def set_path(spec: dict, path: str, value: Any) -> None:

@@ -225,3 +225,14 @@ def spec_error_from_validation(exc: ValidationError, discriminators: tuple[str, 
             msg = msg[len("Value error, "):]
         out.append({"loc": _loc_string(loc) or "(spec)", "value": err.get("input"), "msg": msg})
     return SpecError(out)
+
+
+def validate_object(data: Any, loc: str, what: str, validate, discriminators: tuple[str, ...] = ()):
+    """``validate(data)`` for a JSON object (``what``: "a sweep", "a trade map" ...), pydantic's errors
+    as our SpecError; anything but an object is refused at ``loc`` naming its type."""
+    if not isinstance(data, dict):
+        raise SpecError.single(loc, type(data).__name__, f"{what} must be a JSON object")
+    try:
+        return validate(data)
+    except ValidationError as exc:
+        raise spec_error_from_validation(exc, discriminators=discriminators) from None

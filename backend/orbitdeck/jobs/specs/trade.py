@@ -9,10 +9,10 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import Field, TypeAdapter, ValidationError, field_validator, model_validator
+from pydantic import Field, TypeAdapter, field_validator, model_validator
 
 from orbitdeck.jobs.specs import SpecError, parse_spec
-from orbitdeck.jobs.specs.common import StrictModel, spec_error_from_validation
+from orbitdeck.jobs.specs.common import StrictModel, validate_object
 from orbitdeck.propulsion import catalog
 
 MAX_NUMERIC_CELLS = 200
@@ -226,20 +226,10 @@ _DESIGN = TypeAdapter(DesignRequest)
 
 def parse_trade(data: Any) -> TradeRequest:
     """``{"kind": "trade", "map": ..., ...}`` → TradeRequest; SpecError names field, value, range."""
-    if not isinstance(data, dict):
-        raise SpecError.single("(trade)", type(data).__name__, "a trade map must be a JSON object")
-    body = {k: v for k, v in data.items() if k != "kind"}
-    try:
-        return _TRADE.validate_python({"kind": "trade", "spec": body})
-    except ValidationError as exc:
-        raise spec_error_from_validation(exc, discriminators=("spec", *MAP_KINDS)) from None
+    return validate_object(data, "(trade)", "a trade map", lambda d: _TRADE.validate_python(
+        {"kind": "trade", "spec": {k: v for k, v in d.items() if k != "kind"}}), discriminators=("spec", *MAP_KINDS))
 
 
 def parse_design(data: Any) -> DesignRequest:
-    if not isinstance(data, dict):
-        raise SpecError.single("(design)", type(data).__name__, "an inverse design must be a JSON object")
-    try:
-        return _DESIGN.validate_python(data)
-    except ValidationError as exc:
-        raise spec_error_from_validation(exc) from None
+    return validate_object(data, "(design)", "an inverse design", _DESIGN.validate_python)
 
