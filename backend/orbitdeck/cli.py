@@ -4,10 +4,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
-from orbitdeck.jobs.specs import SpecError, parse_spec
+# The command's own processes load no pydantic plugins (the project has none): looking for them reads the
+# entry points of every installed distribution, 30-40 ms of each start (``-X importtime``).
+os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
+
+from orbitdeck.jobs.specs import SpecError, parse_spec  # noqa: E402
 from orbitdeck.reports import REPORTS
 
 

@@ -16,34 +16,70 @@ from __future__ import annotations
 import hashlib
 import os
 import sys
+from functools import lru_cache
 from pathlib import Path
 
 _PACKAGE = Path(__file__).resolve().parent
 _COMPILED_PACKAGES = ("physics", "propagation", "control", "formation")
+_AOT_SOURCES = ("aot.py", "aot_build.py", "numba_cache.py")
 
 
+@lru_cache(maxsize=1)
 def compiled_sources_hash() -> str:
     digest = hashlib.sha256()
-    for sub in _COMPILED_PACKAGES:
-        for path in sorted((_PACKAGE / sub).rglob("*.py")):
-            digest.update(str(path.relative_to(_PACKAGE)).encode())
-            digest.update(path.read_bytes())
+    paths = [p for sub in _COMPILED_PACKAGES for p in sorted((_PACKAGE / sub).rglob("*.py"))]
+    for path in paths + [_PACKAGE / name for name in _AOT_SOURCES]:
+        digest.update(str(path.relative_to(_PACKAGE)).encode())
+        digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
 
 
-def _host_cpu() -> str:
+def cache_root() -> Path:
+    """The folder of every compiled-code cache (numba's and the ahead-of-time kernels of ``aot.py``)."""
+    return Path(os.environ.get("ORBITDECK_NUMBA_CACHE_ROOT", _PACKAGE.parents[1] / ".numba-cache"))
+
+
+def _cpu_identity() -> str | None:
+    """A digest of this CPU's model name and feature flags (Linux), or None where /proc/cpuinfo is missing."""
+    try:
+        text = Path("/proc/cpuinfo").read_text(errors="replace")
+    except OSError:
+        return None
+    first = text.split("\n\n", 1)[0]
+    keep = [line for line in first.splitlines() if line.split(":")[0].strip() in ("vendor_id", "model name", "flags")]
+    return hashlib.sha256("\n".join(keep).encode()).hexdigest()[:16] if keep else None
+
+
+@lru_cache(maxsize=1)
+def host_cpu() -> str:
+    """LLVM's name of the host CPU. Asking llvmlite costs 55 ms of a process start (``-X importtime``), so the
+    answer is kept in the cache folder under a digest of the CPU's model and flags (another CPU, another file)."""
+    identity = _cpu_identity()
+    memo = cache_root() / f"host-cpu-{identity}.txt" if identity else None
+    if memo is not None and memo.is_file():
+        name = memo.read_text().strip()
+        if name:
+            return name
     import llvmlite.binding as llvm
 
-    return llvm.get_host_cpu_name()
+    name = llvm.get_host_cpu_name()
+    if memo is not None:
+        try:
+            memo.parent.mkdir(parents=True, exist_ok=True)
+            tmp = memo.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(name)
+            os.replace(tmp, memo)
+        except OSError:
+            pass
+    return name
 
 
 def configure() -> str:
     """Set NUMBA_CACHE_DIR and NUMBA_CPU_NAME (before numba is imported) unless the environment does."""
     if "NUMBA_CPU_NAME" not in os.environ:
-        os.environ["NUMBA_CPU_NAME"] = _host_cpu()
+        os.environ["NUMBA_CPU_NAME"] = host_cpu()
     if "NUMBA_CACHE_DIR" not in os.environ:
-        root = Path(os.environ.get("ORBITDECK_NUMBA_CACHE_ROOT", _PACKAGE.parents[1] / ".numba-cache"))
-        os.environ["NUMBA_CACHE_DIR"] = str(root / f"{compiled_sources_hash()}-{os.environ['NUMBA_CPU_NAME']}")
+        os.environ["NUMBA_CACHE_DIR"] = str(cache_root() / f"{compiled_sources_hash()}-{os.environ['NUMBA_CPU_NAME']}")
     if "numba" in sys.modules:  # imported before orbitdeck: make it re-read its environment
         from numba.core import config
 

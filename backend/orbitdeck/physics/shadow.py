@@ -17,9 +17,6 @@ a lunar orbiter except in a lunar eclipse, when the Moon itself is in the Earth'
 
 from __future__ import annotations
 
-from math import acos, asin, pi, sqrt
-
-import numba as nb
 import numpy as np
 
 from orbitdeck.physics.constants import MOON_RADIUS_KM
@@ -27,65 +24,36 @@ from orbitdeck.physics.constants import MOON_RADIUS_KM
 SUN_RADIUS_KM = 695700.0
 EARTH_RADIUS_KM = 6378.137
 MOON_RADIUS_SHADOW_KM = MOON_RADIUS_KM
+KERNELS = ("disc_overlap_fraction", "body_shadow", "shadow_fraction", "fractions_moon_earth")
 
 
-@nb.njit(cache=True, nogil=True)
-def disc_overlap_fraction(a, b, c):
-    """Fraction of a disc of radius a hidden by a disc of radius b, centres c apart (angles, rad)."""
-    if c >= a + b:
-        return 0.0
-    if c <= b - a:          # the Sun's disc entirely behind the body
-        return 1.0
-    if c <= a - b:          # the body entirely inside the Sun's disc (annular)
-        return (b * b) / (a * a)
-    x = (c * c + a * a - b * b) / (2.0 * c)
-    y = sqrt(max(a * a - x * x, 0.0))
-    area = a * a * acos(min(1.0, max(-1.0, x / a))) + b * b * acos(min(1.0, max(-1.0, (c - x) / b))) - c * y
-    return area / (pi * a * a)
+def _fractions_moon_earth(r, e, s, conical, out_m, out_e):
+    """The compiled kernel: ahead-of-time built (``orbitdeck/aot.py``) or numba's (``shadow_kernels.py``)."""
+    from orbitdeck import aot
+
+    built = aot.kernels()
+    if built is not None:
+        return built.shadow_fractions_moon_earth(r, e, s, bool(conical), out_m, out_e)
+    from orbitdeck.physics.shadow_kernels import fractions_moon_earth
+
+    return fractions_moon_earth(r, e, s, conical, out_m, out_e)
 
 
-@nb.njit(cache=True, nogil=True)
-def body_shadow(rx, ry, rz, bx, by, bz, sx, sy, sz, body_radius, conical):
-    """Shadow fraction from one occulter: spacecraft r, occulter centre b, Sun centre s (same frame, km)."""
-    dsx, dsy, dsz = sx - rx, sy - ry, sz - rz          # spacecraft → Sun
-    dbx, dby, dbz = bx - rx, by - ry, bz - rz          # spacecraft → body
-    ds = sqrt(dsx * dsx + dsy * dsy + dsz * dsz)
-    db = sqrt(dbx * dbx + dby * dby + dbz * dbz)
-    if db <= body_radius:
-        return 1.0                                        # inside the body (impact): dark
-    dot = (dsx * dbx + dsy * dby + dsz * dbz) / (ds * db)
-    if conical:
-        if dot <= 0.0:
-            return 0.0                                    # the body is not between (angle > 90°)
-        a = asin(min(1.0, SUN_RADIUS_KM / ds))
-        b = asin(min(1.0, body_radius / db))
-        c = acos(min(1.0, max(-1.0, dot)))
-        return disc_overlap_fraction(a, b, c)
-    # cylindrical: behind the body along the Sun line and within its radius of that line
-    ux, uy, uz = dsx / ds, dsy / ds, dsz / ds
-    along = -(dbx * ux + dby * uy + dbz * uz)               # (r − b)·ŝ: < 0 behind the body
-    if along >= 0.0:
-        return 0.0
-    px, py, pz = -dbx - along * ux, -dby - along * uy, -dbz - along * uz
-    return 1.0 if px * px + py * py + pz * pz < body_radius * body_radius else 0.0
+def __getattr__(name):
+    """The numba kernels by their former names here (``shadow.body_shadow`` …), imported when first asked for."""
+    if name in KERNELS:
+        from orbitdeck.physics import shadow_kernels
 
-
-@nb.njit(cache=True, nogil=True)
-def shadow_fraction(rx, ry, rz, ex, ey, ez, sx, sy, sz, conical):
-    """Moon-centred frame: spacecraft r, Earth e, Sun s [km] → shadow fraction 0 (sunlit) … 1 (umbra)."""
-    moon = body_shadow(rx, ry, rz, 0.0, 0.0, 0.0, sx, sy, sz, MOON_RADIUS_SHADOW_KM, conical)
-    earth = body_shadow(rx, ry, rz, ex, ey, ez, sx, sy, sz, EARTH_RADIUS_KM, conical)
-    return moon if moon > earth else earth
+        return getattr(shadow_kernels, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def shadow_fractions(r: np.ndarray, earth: np.ndarray, sun: np.ndarray, conical: bool = True) -> np.ndarray:
     """Rows of r, Earth and Sun positions (Moon-centred, any common frame, km) → shadow fractions."""
-    r, earth, sun = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (r, earth, sun))
-    out = np.empty(len(r))
-    for k in range(len(r)):
-        out[k] = shadow_fraction(r[k, 0], r[k, 1], r[k, 2], earth[k, 0], earth[k, 1], earth[k, 2],
-                                 sun[k, 0], sun[k, 1], sun[k, 2], conical)
-    return out
+    r, earth, sun = (np.ascontiguousarray(np.atleast_2d(x), dtype=np.float64) for x in (r, earth, sun))
+    moon_part, earth_part = np.empty(len(r)), np.empty(len(r))
+    _fractions_moon_earth(r, earth, sun, conical, moon_part, earth_part)
+    return np.maximum(moon_part, earth_part)
 
 
 def beta_angle_deg(r: np.ndarray, v_inertial: np.ndarray, sun: np.ndarray) -> np.ndarray:
@@ -106,15 +74,6 @@ def eclipse_events(t: np.ndarray, fraction: np.ndarray, level: float = 0.5) -> l
         tc = t[k] + (level - f0) / (f1 - f0) * (t[k + 1] - t[k]) if f1 != f0 else t[k + 1]
         out.append({"t_s": float(tc), "event": "entry" if f1 > f0 else "exit"})
     return out
-
-
-@nb.njit(cache=True, nogil=True)
-def _fractions_moon_earth(r, e, s, conical, out_m, out_e):
-    for k in range(r.shape[0]):
-        out_m[k] = body_shadow(r[k, 0], r[k, 1], r[k, 2], 0.0, 0.0, 0.0, s[k, 0], s[k, 1], s[k, 2],
-                               MOON_RADIUS_SHADOW_KM, conical)
-        out_e[k] = body_shadow(r[k, 0], r[k, 1], r[k, 2], e[k, 0], e[k, 1], e[k, 2], s[k, 0], s[k, 1], s[k, 2],
-                               EARTH_RADIUS_KM, conical)
 
 
 def _hermite(t0, t1, r0, r1, v0, v1, tau):

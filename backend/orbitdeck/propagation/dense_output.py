@@ -11,10 +11,12 @@ from __future__ import annotations
 import numba as nb
 import numpy as np
 
+from orbitdeck.propagation import status
+
 DENSE_DOP853, DENSE_POLYNOMIAL = 0, 1
-# what a step's events ask of the integrator (the values of its STATUS_DONE, STATUS_TERMINAL_EVENT,
-# STATUS_EVENT_BUFFER_FULL)
-EVENTS_NONE, EVENTS_TERMINAL, EVENTS_BUFFER_FULL = 0, 1, 4
+# what a step's events ask of the integrator: its status codes
+EVENTS_NONE, EVENTS_TERMINAL, EVENTS_BUFFER_FULL = (status.STATUS_DONE, status.STATUS_TERMINAL_EVENT,
+                                                    status.STATUS_EVENT_BUFFER_FULL)
 
 
 @nb.njit(cache=True)

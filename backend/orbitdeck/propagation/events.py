@@ -10,11 +10,10 @@ rotating-frame node Ω_R = T or T + 180°; h = r × ṙ in the rotating frame), 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import numba as nb
 import numpy as np
 
+from orbitdeck.propagation.event_config import EventConfig  # noqa: F401  (its former home)
 from orbitdeck.propagation.integrator import EVENT_SIG
 
 
@@ -42,35 +41,3 @@ def lunar_events(t, y, m, g):
         g[k] = hx * np.cos(T) + hy * np.sin(T)
         k += 1
     g[k] = r - ex[p + 2 + n_nodes]
-
-
-@dataclass
-class EventConfig:
-    latitudes_deg: list[float] = field(default_factory=lambda: [0.0])
-    poles: bool = True
-    rotating_nodes_deg: list[float] = field(default_factory=list)
-    impact_radius_km: float = 1737.4
-
-    def extra(self) -> np.ndarray:
-        lat = np.sin(np.radians(self.latitudes_deg))
-        nodes = np.radians(self.rotating_nodes_deg)
-        return np.concatenate([[len(lat)], lat, [1.0 if self.poles else 0.0, len(nodes)], nodes,
-                               [self.impact_radius_km]]).astype(np.float64)
-
-    def labels(self) -> list[tuple[str, float]]:
-        out = [("latitude", x) for x in self.latitudes_deg]
-        if self.poles:
-            out.append(("pole", 90.0))
-        out += [("rotating_node", x) for x in self.rotating_nodes_deg]
-        out.append(("impact", 0.0))
-        return out
-
-    def terminal(self) -> np.ndarray:
-        t = np.zeros(len(self.labels()), dtype=np.int64)
-        t[-1] = 1
-        return t
-
-    def direction(self) -> np.ndarray:
-        d = np.zeros(len(self.labels()), dtype=np.int64)
-        d[-1] = -1
-        return d

@@ -24,15 +24,16 @@ import numba as nb
 import numpy as np
 from numba import types
 
-from orbitdeck.propagation.dense_output import (
-    DENSE_DOP853,
-    EVENTS_BUFFER_FULL,
-    EVENTS_NONE,
-    EVENTS_TERMINAL,
-    event_crossed,
-    record_step_events,
-)
+from orbitdeck.propagation.dense_output import DENSE_DOP853, EVENTS_NONE, event_crossed, record_step_events
 from orbitdeck.propagation.dense_output import dop853_dense as _dense_eval
+from orbitdeck.propagation.status import (  # noqa: F401  (the status codes' former home)
+    MAX_EVENTS,
+    STATUS_DONE,
+    STATUS_EVENT_BUFFER_FULL,
+    STATUS_MAX_STEPS,
+    STATUS_STEP_TOO_SMALL,
+    STATUS_TERMINAL_EVENT,
+)
 
 f8 = types.float64
 i8 = types.int64
@@ -100,10 +101,6 @@ E5 = np.ascontiguousarray(_dc.E5, dtype=np.float64)
 D = np.ascontiguousarray(_dc.D, dtype=np.float64)  # (4, 16)
 N_STAGES = 12
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
-MAX_EVENTS = 8192
-
-STATUS_DONE, STATUS_TERMINAL_EVENT, STATUS_MAX_STEPS, STATUS_STEP_TOO_SMALL, STATUS_EVENT_BUFFER_FULL = (
-    EVENTS_NONE, EVENTS_TERMINAL, 2, 3, EVENTS_BUFFER_FULL)
 
 RESULT_TYPE = types.Tuple((mat, i8, vec, ivec, mat, i8, i8, i8, i8, f8, vec, f8))
 

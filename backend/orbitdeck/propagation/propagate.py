@@ -1,5 +1,6 @@
 """Propagate a state with the compiled DOP853 in chunks, so that progress can be reported
-(and a run cancelled) between chunks without slowing the compiled loop."""
+(and a run cancelled) between chunks without slowing the compiled loop. The kernels are the
+ahead-of-time compiled ones for the lunar state rhs when built (``kernel_set.py``)."""
 
 from __future__ import annotations
 
@@ -9,15 +10,10 @@ from typing import Callable
 
 import numpy as np
 
-from orbitdeck.physics.dynamics import state_rhs
-from orbitdeck.propagation import integrator as itg
-from orbitdeck.propagation.events import EventConfig, lunar_events
-
-STATUS_TEXT = {
-    itg.STATUS_DONE: "succeeded",
-    itg.STATUS_MAX_STEPS: "stopped: maximum number of steps reached",
-    itg.STATUS_STEP_TOO_SMALL: "stopped: step size became too small",
-}
+from orbitdeck.propagation import status as st
+from orbitdeck.propagation.event_config import EventConfig
+from orbitdeck.propagation.kernel_set import lunar_kernels
+from orbitdeck.propagation.status import STATUS_TEXT  # noqa: F401  (its former home)
 
 
 @dataclass
@@ -66,8 +62,7 @@ def propagate(
     atol: np.ndarray | None = None,
 ) -> Trajectory:
     """Integrate ``rhs`` (default: the lunar state rhs) from t0 to t_end with outputs at ``t_out``."""
-    rhs = itg.function_pointer(state_rhs if rhs is None else rhs)
-    event_fn = itg.function_pointer(lunar_events)
+    dop853 = lunar_kernels(rhs).dop853
     m, labels, term, direc = event_model(force_model, events)
     n_ev = len(labels)
     y = np.ascontiguousarray(y0, dtype=np.float64)
@@ -87,8 +82,7 @@ def propagate(
         chunk_out = t_out[out_start:sel_end]
         first_piece = len(ts)
         while True:
-            r = itg.dop853_h(rhs, event_fn, m, t, y, t1, chunk_out, rtol, atol, h_max, n_ev, term, direc,
-                             max_steps, h)
+            r = dop853(m, t, y, t1, chunk_out, rtol, atol, h_max, n_ev, term, direc, max_steps, h)
             y_out, n_out, ev_t, ev_k, ev_y, n_found, code, ns, nf, t_fin, y_fin, h = r
             ys.append(y_out[:n_out])
             ts.append(chunk_out[:n_out])
@@ -98,16 +92,16 @@ def propagate(
             steps += ns
             nfev += nf
             t, y = t_fin, y_fin.copy()
-            if code == itg.STATUS_EVENT_BUFFER_FULL:
+            if code == st.STATUS_EVENT_BUFFER_FULL:
                 chunk_out = chunk_out[n_out:]
                 continue
             break
         out_start += n_out
-        if code == itg.STATUS_TERMINAL_EVENT:
+        if code == st.STATUS_TERMINAL_EVENT:
             status = f"impact at t = {t:.1f} s ({t / 86400.0:.4f} days)"
             break
-        if code != itg.STATUS_DONE:
-            status = STATUS_TEXT.get(code, f"stopped (status {code})")
+        if code != st.STATUS_DONE:
+            status = st.STATUS_TEXT.get(code, f"stopped (status {code})")
             break
         emit = getattr(progress, "partial", None)  # live histories (jobs/partials.py), when recorded
         if emit is not None and len(ts) > first_piece:

@@ -11,11 +11,11 @@ import numpy as np
 from orbitdeck.jobs import partials
 from orbitdeck.physics import shadow
 from orbitdeck.physics.constants import MOON_RADIUS_KM, SECONDS_PER_DAY
-from orbitdeck.physics.dynamics import ForceModel, build_force_model
 from orbitdeck.physics.elements import cartesian_to_elements, elements_to_cartesian, periapsis_altitude_km
+from orbitdeck.physics.force_model import ForceModel, build_force_model
 from orbitdeck.physics.gravity.models import model_path
 from orbitdeck.physics.timescales import utc_iso_to_jd_tdb
-from orbitdeck.propagation.events import EventConfig
+from orbitdeck.propagation.event_config import EventConfig
 from orbitdeck.propagation.propagate import Trajectory, propagate
 
 UNITS = {
