@@ -15,14 +15,22 @@ from orbitdeck.reports import REPORTS
 
 
 @pytest.mark.parametrize("module", ["orbitdeck.jobs.specs.control", "orbitdeck.jobs.specs.formation"])
-def test_a_broken_spec_module_fails_the_import(module):
+def test_a_broken_spec_module_fails_loudly(module):
+    """Spec modules are imported per kind at first use (start-up, issue 13); a broken one must still fail loudly:
+    the service's start (``create_app`` → ``load_all``) and a run of that kind raise, and the kind stays listed."""
     # sys.modules[name] = None makes ``import name`` raise ImportError, as a broken module would
+    kind = module.rsplit(".", 1)[1]
     code = (f"import sys; sys.modules[{module!r}] = None\n"
-            "try:\n    import orbitdeck.jobs.specs as s\nexcept ImportError as e:\n    print('ImportError', e)\n"
-            "else:\n    print('imported', sorted(s.SPEC_MODELS))\n")
+            "import orbitdeck.jobs.specs as s\n"
+            f"print({kind!r} in s.SPEC_MODELS)\n"
+            "for call in (s.load_all, lambda: s.parse_spec({'kind': %r})):\n"
+            "    try:\n        call()\n    except ImportError as e:\n        print('ImportError')\n"
+            "    else:\n        print('no error')\n"
+            "from orbitdeck.api.app import create_app\n"
+            "try:\n    create_app()\nexcept ImportError:\n    print('ImportError')\n") % kind
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
-    assert out.stdout.startswith("ImportError"), out.stdout
+    assert out.stdout.split() == ["True", "ImportError", "ImportError", "ImportError"], out.stdout
 
 
 def test_every_kind_is_registered():

@@ -27,6 +27,7 @@ from orbitdeck.execution.worker_common import import_plugins
 from orbitdeck.jobs.results import ResultFiles
 from orbitdeck.execution.service import JobNotFound, JobService, QueueFull, ResultGone, ResultNotReady
 from orbitdeck.jobs.specs import SpecError, spec_json_schema
+from orbitdeck.jobs.specs import load_all as load_all_spec_models
 from orbitdeck.execution.store import JobStore
 from orbitdeck.execution.studies import StudyService
 from orbitdeck.execution.sweeps import SweepRequest
@@ -122,6 +123,7 @@ def _openapi_with_spec(app: FastAPI):
 def create_app(settings: Settings | None = None) -> FastAPI:
     settings = settings or get_settings()
     import_plugins(settings.plugin_modules())
+    load_all_spec_models()  # a broken spec module fails the start, loudly
 
     @asynccontextmanager
     async def lifespan(app: FastAPI):

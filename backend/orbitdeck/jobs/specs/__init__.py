@@ -2,9 +2,9 @@
 
 ``parse_spec`` is the single entry point used by the CLI, the REST API and presets. A kind's model
 module is imported at its first use, so that a propagation run does not build the control and
-formation models (≈60 ms of a process start, ``-X importtime``); the service imports every kind
-when it builds its schema at start-up (``spec_json_schema``), so a broken spec module still fails
-loudly there, and ``tests/jobs`` imports each one.
+formation models (≈60 ms of a process start, ``-X importtime``). A broken spec module still fails
+loudly: the service imports every kind when it starts (``load_all``, from ``api.app.create_app``), and
+a run of that kind raises its ImportError; the kind never vanishes from ``SPEC_MODELS``.
 """
 
 from __future__ import annotations
@@ -46,6 +46,11 @@ SPEC_MODELS: dict[str, type] = _SpecModels({
 _ADAPTER: TypeAdapter | None = None  # the union of every kind, for the JSON schema (built at first use)
 
 
+def load_all() -> dict[str, type]:
+    """Every kind's model, imported now (a broken spec module raises here)."""
+    return dict(SPEC_MODELS.items())
+
+
 def parse_spec(data: Any):
     """Validate a JSON-like spec; raise :class:`SpecError` naming field, value and allowed range."""
     if not isinstance(data, dict):
@@ -78,4 +83,4 @@ def __getattr__(name):
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["JobSpec", "SpecError", "parse_spec", "spec_json_schema", "SPEC_MODELS"]
+__all__ = ["JobSpec", "SpecError", "load_all", "parse_spec", "spec_json_schema", "SPEC_MODELS"]
