@@ -1,6 +1,6 @@
 """Gauss-Jackson against DOP853: the thesis Table 3.1 orbit, 20 days, LP165P 25x25, Moon only.
 
-For each Gauss-Jackson step and DOP853 tolerance: evaluations per day, wall and CPU time (medians of
+For each Gauss-Jackson corrector (PEC, PECE) and step and each DOP853 tolerance: evaluations per day, wall and CPU time (medians of
 repeats), CPU cost per evaluation, and the final-position error against a DOP853 reference at rtol
 5e-15 (its own error shown against rtol 1e-14). The floor line is the right-hand side alone
 called in a compiled loop: the distance of each integrator to the cost of its evaluations.
@@ -78,11 +78,11 @@ def main() -> None:
     print(f"20 d LP165P 25x25 Moon only; reference DOP853 rtol 5e-15 ({ref.rhs_evaluations} evaluations), its own "
           f"error vs rtol 1e-14: {1000 * np.linalg.norm(ref.y[-1, :3] - ref2.y[-1, :3]):.5f} m")
     print(f"floor: right-hand side alone {floor_us:.3f} µs (CPU) per evaluation; load average {os.getloadavg()[0]:.1f}")
-    print(f"{'integrator':<28} {'evals':>8} {'evals/day':>10} {'wall s':>8} {'cpu s':>8} {'µs/eval':>8} {'× floor':>8} "
+    print(f"{'integrator':<30} {'evals':>8} {'evals/day':>10} {'wall s':>8} {'cpu s':>8} {'µs/eval':>8} {'× floor':>8} "
           f"{'final pos err m':>16}")
-    rows = [(f"gauss_jackson step {h:g} s", lambda h=h: propagate_gauss_jackson(fm, 0.0, y0, T, t_out, step_s=h,
-                                                                               events=ev, chunks=50))
-            for h in (60.0, 45.0, 40.0, 35.0, 30.0, 25.0, 20.0)]
+    rows = [(f"gauss_jackson {c} {h:g} s{' (default)' if c == 'pec' and h == 20 else ''}",
+             lambda h=h, c=c: propagate_gauss_jackson(fm, 0.0, y0, T, t_out, step_s=h, events=ev, chunks=50, corrector=c))
+            for c, steps in (("pece", (60.0, 40.0, 30.0, 20.0)), ("pec", (30.0, 25.0, 20.0, 15.0))) for h in steps]
     rows += [(f"dop853 rtol {rt:.0e}", lambda rt=rt: propagate(fm, 0.0, y0, T, t_out, rtol=rt, atol_km=rt * 1000,
                                                                events=ev, chunks=50))
              for rt in (1e-12, 2e-13, 1e-13, 3e-14)]
@@ -90,7 +90,7 @@ def main() -> None:
         traj, wall, cpu = _median_run(fn, args.repeat)
         err_m = 1000 * np.linalg.norm(traj.y[-1, :3] - ref.y[-1, :3])
         us = 1e6 * cpu / traj.rhs_evaluations
-        print(f"{name:<28} {traj.rhs_evaluations:>8d} {traj.rhs_evaluations / SPAN_DAYS:>10.0f} {wall:>8.3f} {cpu:>8.3f} "
+        print(f"{name:<30} {traj.rhs_evaluations:>8d} {traj.rhs_evaluations / SPAN_DAYS:>10.0f} {wall:>8.3f} {cpu:>8.3f} "
               f"{us:>8.3f} {us / floor_us:>8.2f} {err_m:>16.5f}")
 
 

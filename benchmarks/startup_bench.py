@@ -5,6 +5,7 @@ Cases: a 1-minute propagation (thesis Table 3.1 orbit, 25x25, Earth and Sun); th
 25x25 Moon-only case with Gauss-Jackson (30 s step) and with the default DOP853. The Orekit
 figure (a fresh JVM with Orekit on the same 20-day case, 5.5 s on this machine) is the one
 measured in issue 13; the ratio is printed against it.
+The same cases with ORBITDECK_AOT=0 show the numba path (its import and cache loads) side by side.
 Run: python benchmarks/startup_bench.py [--repeat 7]
 """
 
@@ -27,18 +28,18 @@ CASES = {
     "20 d 25x25 Moon only, gauss_jackson 30 s": MOON_ONLY + ["--set", "integrator.method=gauss_jackson"],
     "20 d 25x25 Moon only, dop853 (default)": MOON_ONLY,
 }
-HEAVY = ("fastapi", "starlette", "uvicorn", "plotly", "viser", "dask", "distributed", "scipy.optimize",
+HEAVY = ("numba", "llvmlite", "fastapi", "starlette", "uvicorn", "plotly", "viser", "dask", "distributed", "scipy.optimize",
          "scipy.integrate", "scipy.special", "pandas", "matplotlib")
 
 
-def _median_wall(argv: list[str], repeats: int) -> tuple[float, float]:
+def _median_wall(argv: list[str], repeats: int, env: dict | None = None) -> tuple[float, float]:
     """Median wall time and median CPU time (user + system) of the child process [s]; the CPU time is
     what the process itself spent, less sensitive than the wall to the other sessions on the machine."""
     walls, cpus = [], []
     for _ in range(repeats):
         before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
-        subprocess.run(argv, check=True, capture_output=True)
+        subprocess.run(argv, check=True, capture_output=True, env=env)
         walls.append(time.perf_counter() - t)
         after = resource.getrusage(resource.RUSAGE_CHILDREN)
         cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
@@ -77,8 +78,13 @@ def main() -> None:
     args = ap.parse_args()
     out = os.path.join(tempfile.mkdtemp(), "result.json")
     subprocess.run(_run_argv(CASES["1-minute propagation (dop853)"], out), check=True, capture_output=True)  # cache
-    print(f"median of {args.repeat} whole processes (warm numba cache), load average {os.getloadavg()[0]:.1f}")
+    from orbitdeck import aot
+
+    built = aot.kernels() is not None
+    print(f"median of {args.repeat} whole processes (warm numba cache), load average {os.getloadavg()[0]:.1f}; "
+          f"ahead-of-time kernels {'built' if built else 'NOT built (run orbitdeck warmup)'}: {aot.module_path()}")
     floors = {"python -c pass": "pass", "python -c 'import numpy'": "import numpy",
+              "python -c 'import numpy, pydantic'": "import numpy, pydantic",
               "python -c 'import numba' (imports scipy.linalg)": "import numba"}
     print(f"  {'wall s':>7} {'cpu s':>7}")
     for name, code in floors.items():
@@ -89,6 +95,10 @@ def main() -> None:
         ratio = f"  (Orekit's process {OREKIT_20D_PROCESS_S} s / wall = {OREKIT_20D_PROCESS_S / wall:.1f}x)" \
             if name.startswith("20 d") else ""
         print(f"  {wall:7.3f} {cpu:7.3f}  orbitdeck run, {name}{ratio}")
+    jit_env = {**os.environ, "ORBITDECK_AOT": "0"}
+    for name in ("1-minute propagation (dop853)", "20 d 25x25 Moon only, gauss_jackson 30 s"):
+        wall, cpu = _median_wall(_run_argv(CASES[name], out), args.repeat, jit_env)
+        print(f"  {wall:7.3f} {cpu:7.3f}  the same with ORBITDECK_AOT=0 (numba's kernels): {name}")
     extra = CASES["1-minute propagation (dop853)"]
     print("heavy modules loaded by a run:", _heavy_modules(extra, out) or "none")
     print("top-level imports of the 1-minute run (cumulative ms, one process):")

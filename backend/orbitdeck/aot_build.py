@@ -62,11 +62,11 @@ def _module(output_dir: str, cpu: str) -> CC:
         _gj_start(_rhs, m, t0, h, nodes, acc, sums, coef)
 
     @cc.export("gauss_jackson_steps_lunar", gjk.GJ_RESULT_TYPE(MODEL_TYPE, f8, f8, i8, i8, i8, f8, vec, mat, mat, vec,
-                                                                i8, ivec, ivec, mat))
+                                                                i8, ivec, ivec, mat, i8))
     def gauss_jackson_steps_lunar(m, t0, h, k_begin, k_end, k_last, t_last, y, acc, sums, t_out, n_events,
-                                  ev_terminal, ev_direction, coef):
+                                  ev_terminal, ev_direction, coef, evaluate_corrected):
         return _gj_steps(_rhs, _events, m, t0, h, k_begin, k_end, k_last, t_last, y, acc, sums, t_out, n_events,
-                         ev_terminal, ev_direction, coef)
+                         ev_terminal, ev_direction, coef, evaluate_corrected)
 
     @cc.export("shadow_fractions_moon_earth", types.void(mat, mat, mat, boolean, vec, vec))
     def shadow_fractions_moon_earth(r, e, s, conical, out_m, out_e):

@@ -51,45 +51,65 @@ def test_series_are_the_known_gauss_jackson_corrections():
     assert [float(c) for _, c in position_series()[:2]] == [1 / 12, -1 / 240]
 
 
-def test_kepler_orbit_matches_the_analytic_solution():
+@pytest.mark.parametrize("corrector,steps_per_rev", [("pec", 300), ("pece", 200)])  # the defaults' 20 s : 30 s
+def test_kepler_orbit_matches_the_analytic_solution(corrector, steps_per_rev):
     a, e = 2200.0, 0.15
     n = np.sqrt(MU / a**3)
     T = 2 * np.pi / n
     y0 = _kepler_state(a, e, 1.2, 0.3, 0.5, 0.0)
     t_out = np.linspace(0.0, 10 * T, 37)
-    traj = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / 200, rhs=kepler_rhs,
-                                   events=EventConfig(latitudes_deg=[], poles=False, impact_radius_km=1000.0))
+    traj = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / steps_per_rev, rhs=kepler_rhs,
+                                   events=EventConfig(latitudes_deg=[], poles=False, impact_radius_km=1000.0),
+                                   corrector=corrector)
     truth = np.array([_kepler_state(a, e, 1.2, 0.3, 0.5, n * t) for t in t_out])
     assert traj.status == "succeeded" and len(traj.t) == len(t_out)
     err = np.abs(traj.y[:, :3] - truth[:, :3]).max()
     assert err < 1e-8  # km after 10 revolutions of an e = 0.15 orbit
     # and the error grows at the method's high order when the step doubles (2^8 = 256)
-    coarse = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=T / 100, rhs=kepler_rhs,
-                                     events=EventConfig(latitudes_deg=[], poles=False, impact_radius_km=1000.0))
+    coarse = propagate_gauss_jackson(_point_mass_model(), 0.0, y0, t_out[-1], t_out, step_s=2 * T / steps_per_rev, rhs=kepler_rhs,
+                                     events=EventConfig(latitudes_deg=[], poles=False, impact_radius_km=1000.0),
+                                     corrector=corrector)
     err_coarse = np.abs(coarse.y[:, :3] - truth[:, :3]).max()
     assert err_coarse > 100 * err
 
 
-@pytest.mark.parametrize("degree,order,days,step_s,tol_km", [(2, 0, 2.0, 30.0, 2e-8), (25, 25, 1.0, 30.0, 5e-7)])
-def test_matches_a_tight_dop853(degree, order, days, step_s, tol_km):
+@pytest.mark.parametrize("degree,order,days,step_s,tol_km,corrector", [
+    (2, 0, 2.0, 30.0, 2e-8, "pece"), (25, 25, 1.0, 30.0, 5e-7, "pece"),
+    (2, 0, 2.0, 20.0, 2e-8, "pec"), (25, 25, 1.0, 20.0, 5e-7, "pec")])
+def test_matches_a_tight_dop853(degree, order, days, step_s, tol_km, corrector):
     fm = build_force_model(LP, degree, order, JD, days * DAY, False, False, "de421", "mean")
     y0 = _thesis_orbit(fm)
     t_out = np.arange(0.0, days * DAY + 1.0, 997.0)  # most outputs fall between nodes: dense output
     ref = propagate(fm, 0.0, y0, t_out[-1], t_out, rtol=1e-14, atol_km=1e-13)
-    gj = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, step_s=step_s)
+    gj = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, step_s=step_s, corrector=corrector)
     assert gj.status == ref.status == "succeeded"
     assert np.abs(gj.y[:, :3] - ref.y[:, :3]).max() < tol_km
     assert np.abs(gj.y[:, 3:] - ref.y[:, 3:]).max() < tol_km * 1e-2
-    assert gj.rhs_evaluations < 2.1 * days * DAY / step_s + 500
+    per_step = 1.0 if corrector == "pec" else 2.0
+    assert gj.rhs_evaluations < (per_step + 0.05) * days * DAY / step_s + 500
 
 
-def test_events_match_dop853():
+def test_pec_at_its_default_step_beats_pece_at_its_default():
+    """The reason for the default (propagation/gauss_jackson.py): on the thesis orbit with LP165P 25x25, PEC at
+    20 s is closer to a tight DOP853 than PECE at 30 s, with fewer evaluations."""
+    fm = build_force_model(LP, 25, 25, JD, 3 * DAY, False, False, "de421", "mean")
+    y0 = _thesis_orbit(fm)
+    t_out = np.linspace(0.0, 3 * DAY, 13)
+    ref = propagate(fm, 0.0, y0, t_out[-1], t_out, rtol=5e-15, atol_km=1e-13)
+    pec = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out)
+    pece = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, corrector="pece")
+    err = {name: np.abs(tr.y[:, :3] - ref.y[:, :3]).max() for name, tr in (("pec", pec), ("pece", pece))}
+    assert err["pec"] < err["pece"] and pec.rhs_evaluations < 0.8 * pece.rhs_evaluations
+
+
+@pytest.mark.parametrize("corrector", ["pec", "pece"])
+def test_events_match_dop853(corrector):
     fm = build_force_model(LP, 10, 10, JD, 1.0 * DAY, True, True, "de421", "mean")
     y0 = _thesis_orbit(fm)
     ev = EventConfig(latitudes_deg=[0.0, 45.0, -60.0], poles=True, rotating_nodes_deg=[45.0, 90.0])
     t_out = np.array([0.0, DAY])
     ref = propagate(fm, 0.0, y0, DAY, t_out, rtol=1e-13, atol_km=1e-12, events=ev)
-    gj = propagate_gauss_jackson(fm, 0.0, y0, DAY, t_out, step_s=30.0, events=ev)
+    gj = propagate_gauss_jackson(fm, 0.0, y0, DAY, t_out, step_s=30.0, events=ev, corrector=corrector)
     kinds = lambda tr: [(e["type"], e["value_deg"]) for e in tr.events]  # noqa: E731
     assert len(ref.events) > 40 and kinds(gj) == kinds(ref)
     dt = np.abs(np.array([e["t_s"] for e in gj.events]) - np.array([e["t_s"] for e in ref.events]))
@@ -108,16 +128,17 @@ def test_impact_is_a_terminal_event():
     assert len(gj.t) == len(ref.t) and gj.t[-1] <= gj.t_final
 
 
-def test_jacobi_integral_over_20_days():
+@pytest.mark.parametrize("corrector", ["pec", "pece"])
+def test_jacobi_integral_over_20_days(corrector):
     """Moon only, uniform rotation: C is kept to the DOP853 level (and breaks when the step is too coarse)."""
     fm = build_force_model(LP, 4, 4, JD, 20 * DAY, False, False, "de421", "mean")
     y0 = _thesis_orbit(fm)
     t_out = np.linspace(0, 20 * DAY, 101)
-    gj = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, step_s=30.0)
+    gj = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, step_s=30.0, corrector=corrector)
     C = jacobi_integral(gj.y, fm.model)
     drift = np.abs(C - C[0]).max() / abs(C[0])
     assert gj.status == "succeeded" and drift < 5e-13
-    coarse = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, step_s=110.0)
+    coarse = propagate_gauss_jackson(fm, 0.0, y0, t_out[-1], t_out, step_s=110.0, corrector=corrector)
     assert np.abs(jacobi_integral(coarse.y, fm.model) - C[0]).max() / abs(C[0]) > 10 * drift
 
 
@@ -149,6 +170,21 @@ def test_step_is_validated(integrator, needle):
     with pytest.raises(SpecError) as err:
         parse_spec(spec)
     assert err.value.errors[0]["loc"] == "integrator.step_s" and needle in err.value.errors[0]["msg"]
+
+
+def test_corrector_is_validated_and_reported():
+    spec = load_preset("thesis-table-3.1-20d-25x25")
+    spec["integrator"] = {"method": "dop853", "corrector": "pec"}
+    with pytest.raises(SpecError) as err:
+        parse_spec(spec)
+    assert err.value.errors[0]["loc"] == "integrator.corrector" and "corrector of method gauss_jackson" in \
+        err.value.errors[0]["msg"]
+    spec["integrator"] = {"method": "gauss_jackson", "corrector": "pecece"}
+    with pytest.raises(SpecError) as err:
+        parse_spec(spec)
+    assert err.value.errors[0]["loc"] == "integrator.corrector" and "pece" in err.value.errors[0]["msg"]
+    spec.update(duration_days=0.2, integrator={"method": "gauss_jackson"})
+    assert run_job(spec)["stats"]["integrator"] == {"method": "gauss_jackson", "corrector": "pec", "step_s": 20.0}
 
 
 def test_control_refuses_gauss_jackson():

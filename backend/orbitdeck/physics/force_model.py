@@ -5,8 +5,10 @@ compiled kernels (``orbitdeck/aot.py``) builds its model without importing numba
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
@@ -113,8 +115,38 @@ def _body_tables(ephemeris: str, rotation: str, epoch_jd: float, t_grid: np.ndar
 def packed_gravity_kernel(gravity_path: str, degree: int, order: int) -> GravityKernel:
     """The field truncated and packed for the kernels, once per process and (file, degree, order): the
     coefficient-space derivatives are Python loops (≈8 ms of a 0.1-day 25x25 job's 18 ms CPU, measured
-    with cProfile); the packed arrays are only read."""
-    return GravityKernel(load_field(gravity_path, degree), degree, order)
+    with cProfile; 16 ms of a whole ``orbitdeck run``). The packed array is also kept on disk between
+    processes (``_packed_cache_file``) and only read."""
+    field = load_field(gravity_path, degree)
+    cached = _packed_cache_file(gravity_path, degree, order)
+    if cached is not None and cached.is_file():
+        try:
+            return GravityKernel(field, degree, order, packed=np.load(cached, allow_pickle=False))
+        except (OSError, ValueError):
+            pass
+    kernel = GravityKernel(field, degree, order)
+    if cached is not None:
+        try:
+            cached.parent.mkdir(parents=True, exist_ok=True)
+            tmp = cached.with_name(f"{cached.stem}.{os.getpid()}.tmp.npy")
+            np.save(tmp, kernel.grav, allow_pickle=False)
+            os.replace(tmp, cached)  # atomic: a reader never sees half a file
+        except OSError:
+            pass
+    return kernel
+
+
+def _packed_cache_file(gravity_path: str, degree: int, order: int) -> Path | None:
+    """Where the packed array of (file, degree, order) is kept: the compiled-code cache folder, under the
+    hash of the physics sources (a change of the packing makes a new folder) and the file's size and mtime."""
+    from orbitdeck.numba_cache import cache_root, compiled_sources_hash
+
+    try:
+        st = Path(gravity_path).stat()
+    except OSError:
+        return None
+    name = f"{Path(gravity_path).stem}-{st.st_size}-{st.st_mtime_ns}-{degree}x{order}.npy"
+    return cache_root() / f"packed-fields-{compiled_sources_hash()}" / name
 
 
 def build_force_model(

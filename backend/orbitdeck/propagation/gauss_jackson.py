@@ -1,20 +1,26 @@
-"""A compiled fixed-step 8th-order Gauss-Jackson integrator (summed Störmer-Cowell, PECE) for
+"""A compiled fixed-step 8th-order Gauss-Jackson integrator (summed Störmer-Cowell, PEC or PECE) for
 r̈ = a(t, r, ṙ), with a DOP853 start, dense output and the DOP853 integrator's events.
 
 Why Gauss-Jackson (and not a variable-step Adams-Bashforth-Moulton): the lunar orbits of this
 product are near-circular, where a fixed step loses nothing to a variable one, and for a
 second-order system the double summation integrates the position directly, with a local error
 O(h^10) and a far smaller error constant than an 8th-order Adams method applied to the
-first-order system, at two acceleration evaluations per step (predict, evaluate, correct,
-evaluate). Velocity-dependent terms (Coriolis in the rotating frame) enter through the
+first-order system, at one or two acceleration evaluations per step. Velocity-dependent terms (Coriolis in the rotating frame) enter through the
 predicted and corrected velocity, as in Berry & Healy (J. Astronaut. Sci. 52, 2004) §4.
 
 - Start: nine nodes t_0 … t_0 + 8h from the compiled DOP853 at rtol ``START_RTOL`` (events and
   outputs inside the start come from DOP853's own dense output); the sums are initialised at the
   centred node 4 and carried to node 8 (Berry & Healy eqs 73-74).
 - Step: ²s_{n+1} = ²s_n + ¹s_n + a_n/2; predictor r, v from the stencil n−8…n extrapolated to
-  n+1; a_{n+1} evaluated; corrector with the stencil n−7…n+1; a_{n+1} evaluated again and
-  ¹s_{n+1} = ¹s_n + (a_n + a_{n+1})/2 (coefficients: ``gauss_jackson_coefficients``).
+  n+1; a_{n+1} evaluated; corrector with the stencil n−7…n+1; in PECE a_{n+1} evaluated again
+  at the corrected state, in PEC the predicted state's kept; ¹s_{n+1} = ¹s_n + (a_n + a_{n+1})/2
+  (coefficients: ``gauss_jackson_coefficients``).
+- PEC or PECE (``corrector``): measured on the thesis orbit (LP165P 25x25, against DOP853 at rtol
+  5e-15; ``benchmarks/multistep_bench.py``), PEC at 20 s is both more accurate and cheaper than PECE
+  at 30 s: 20 days 0.9 mm with 4,325 evaluations a day against 4.8 mm with 5,767; 200 days 0.27 m
+  against 0.61 m; an a = 4000 km, e = 0.5 orbit over 100 days 8 mm against 0.14 m, with Jacobi drifts
+  of 1e-10 and 2e-12 (PECE 30 s: 3e-9 and 2e-10). PEC's error grows faster with the step (25 s: 4.8 m
+  over 200 days), so its default step is 20 s against PECE's 30 s.
 - Dense output inside [t_n, t_{n+1}]: r(t_n + σh) = r_n + σh v_n + h² Σ_k J_k(σ) a_k,
   v = v_n + h Σ_k I_k(σ) a_k, the double and single integrals of the degree-8 interpolant of the
   stencil n−7…n+1 (local error O(h^10), the method's own order).
@@ -42,7 +48,9 @@ DENSE_TERMS = NODES + 2  # σ^0 … σ^10
 START_RTOL = 1e-14  # DOP853 tolerance of the nine start nodes (their error enters the sums once)
 START_ATOL_KM = 1e-12
 MIN_STEPS = 2 * NODES
-DEFAULT_STEP_S = 30.0
+CORRECTORS = ("pec", "pece")
+DEFAULT_CORRECTOR = "pec"
+DEFAULT_STEP_S = {"pec": 20.0, "pece": 30.0}
 
 # coef rows: 0 α predictor, 1 β predictor, 2 α corrector, 3 β corrector, 4 α start, 5 β start (first
 # NODES columns); 6 … 6+NODES−1 dense velocity I_k(σ); 6+NODES … 6+2·NODES−1 dense position J_k(σ)
@@ -71,12 +79,17 @@ def grid_step(span_s: float, step_s: float) -> tuple[int, float]:
 
 
 def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float, t_out: np.ndarray,
-                            step_s: float = DEFAULT_STEP_S, progress: Callable[[float, str], None] | None = None,
-                            events=None, rhs=None, chunks: int = 50):
+                            step_s: float | None = None, progress: Callable[[float, str], None] | None = None,
+                            events=None, rhs=None, chunks: int = 50, corrector: str = DEFAULT_CORRECTOR):
     """Gauss-Jackson from t0 to t_end with outputs at ``t_out``: the ``Trajectory`` of
-    :func:`orbitdeck.propagation.propagate.propagate` (``steps`` counts the Gauss-Jackson steps)."""
+    :func:`orbitdeck.propagation.propagate.propagate` (``steps`` counts the Gauss-Jackson steps).
+    ``corrector``: "pec" or "pece"; ``step_s`` None: that corrector's default step."""
     from orbitdeck.propagation.propagate import Trajectory, atol_vector, event_model, propagate
 
+    if corrector not in CORRECTORS:
+        raise ValueError(f"corrector {corrector!r}; allowed {CORRECTORS}")
+    step_s = DEFAULT_STEP_S[corrector] if step_s is None else step_s
+    evaluate_corrected = int(corrector == "pece")
     kernels = lunar_kernels(rhs)
     events = EventConfig() if events is None else events
     n_grid, h = grid_step(t_end - t0, step_s)
@@ -131,7 +144,7 @@ def propagate_gauss_jackson(force_model, t0: float, y0: np.ndarray, t_end: float
                 sel_end = int(np.searchsorted(t_out, t0 + k_end * h, side="right")) if k_end < n_grid else len(t_out)
                 chunk_out = t_out[out_start:sel_end]
                 r = kernels.gauss_jackson_steps(m, t0, h, k, int(k_end), n_grid, t_end, y, acc, sums,
-                                        chunk_out, n_ev, term, direc, coef)
+                                        chunk_out, n_ev, term, direc, coef, evaluate_corrected)
                 y_rows, n_rows, ev_t, ev_k, ev_y, _, code, k_reached, nf, t_fin, y_fin = r
                 collect(y_rows[:n_rows], chunk_out[:n_rows], ev_t, ev_k, ev_y)
                 out_start += n_rows

@@ -72,11 +72,13 @@ def gauss_jackson_start(rhs, m, t0, h, nodes, acc, sums, coef):
 
 
 @nb.njit(GJ_RESULT_TYPE(RhsType, EventType, MODEL_TYPE, f8, f8, i8, i8, i8, f8, vec, mat, mat, vec, i8, ivec, ivec,
-                        mat), cache=True)
+                        mat, i8), cache=True)
 def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, k_last, t_last, y, acc, sums, t_out, n_events,
-                        ev_terminal, ev_direction, coef):
+                        ev_terminal, ev_direction, coef, evaluate_corrected):
     """Steps from node k_begin to k_end (t_k = t0 + k h; node k_last is exactly t_last, the end of the
-    run) with PECE Gauss-Jackson.
+    run) with Gauss-Jackson: PECE when ``evaluate_corrected`` is 1 (the acceleration kept for the
+    stencil is evaluated again at the corrected state), PEC when 0 (the predicted state's is kept: one
+    evaluation a step).
 
     ``y`` (state at node k_begin), ``acc`` (accelerations at nodes k−8…k) and ``sums`` (¹s, ²s at
     node k) are updated in place, so that the next call continues. Returns the DOP853-shaped
@@ -128,15 +130,18 @@ def gauss_jackson_steps(rhs, event, m, t0, h, k_begin, k_end, k_last, t_last, y,
                 acc[j, i] = acc[j + 1, i]
         for i in range(q):
             acc[NODES - 1, i] = f[q + i]
-        # Correct with the stencil n−7 … n+1, evaluate again
+        # Correct with the stencil n−7 … n+1 (PECE: and evaluate again)
         for i in range(q):
             s1_new[i] = sums[0, i] + 0.5 * (acc[NODES - 2, i] + acc[NODES - 1, i])
             y_new[i] = h2 * (s2_new[i] + _weighted(coef, 2, acc, i))
             y_new[q + i] = h * (s1_new[i] + _weighted(coef, 3, acc, i))
-        rhs(t_new, y_new, m, f)
-        nfev += 2
+        nfev += 1
+        if evaluate_corrected != 0:
+            rhs(t_new, y_new, m, f)
+            nfev += 1
+            for i in range(q):
+                acc[NODES - 1, i] = f[q + i]
         for i in range(q):
-            acc[NODES - 1, i] = f[q + i]
             sums[0, i] = sums[0, i] + 0.5 * (acc[NODES - 2, i] + acc[NODES - 1, i])
             sums[1, i] = s2_new[i]
         y[:] = y_new

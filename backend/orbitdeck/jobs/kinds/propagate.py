@@ -162,11 +162,16 @@ def run(spec, progress) -> dict:
         from orbitdeck.propagation.gauss_jackson import propagate_gauss_jackson
 
         traj = propagate_gauss_jackson(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.gauss_jackson_step_s(),
-                                       progress=progress, events=event_config(spec))
+                                       progress=progress, events=event_config(spec),
+                                       corrector=spec.integrator.gauss_jackson_corrector())
     else:
         traj = propagate(fm, 0.0, y0, float(t_out[-1]), t_out, spec.integrator.rtol, spec.integrator.atol_km,
                          progress=progress, events=event_config(spec), h_max=spec.integrator.max_step_s or 0.0)
     result = trajectory_result(spec, fm, traj)
+    ig = spec.integrator
+    result["stats"]["integrator"] = (
+        {"method": "gauss_jackson", "corrector": ig.gauss_jackson_corrector(), "step_s": ig.gauss_jackson_step_s()}
+        if ig.method == "gauss_jackson" else {"method": ig.method, "rtol": ig.rtol, "atol_km": ig.atol_km})
     hp = result["periapsis_alt_km"]
     result["summary"] = {
         "duration_days": traj.t_final / SECONDS_PER_DAY,

@@ -129,7 +129,7 @@ class Perturbations(StrictModel):
 
 # Gauss-Jackson's fixed step: bounds, and the steps per revolution of the initial orbit it needs to
 # stay accurate (8th order; 20 days of LP165P 25x25: 30 s = 236 steps per revolution -> 5 mm).
-GJ_DEFAULT_STEP_S = 30.0
+GJ_DEFAULT_STEP_S = {"pec": 20.0, "pece": 30.0}  # propagation/gauss_jackson.py: why these
 GJ_MIN_STEP_S = 0.5
 GJ_MAX_STEP_S = 600.0
 GJ_MIN_STEPS_PER_REV = 60
@@ -138,8 +138,8 @@ GJ_MIN_STEPS_PER_REV = 60
 class Integrator(StrictModel):
     """DOP853 is the default: it controls its error (rtol, atol_km) on any orbit, eccentric or
     impacting, and it is what the control arcs use. ``gauss_jackson`` is the fast choice for long
-    near-circular propagations (2 evaluations per step against DOP853's 12): its accuracy is set by
-    ``step_s``, not by rtol/atol_km."""
+    near-circular propagations (1 or 2 evaluations per step against DOP853's 12): its accuracy is set
+    by ``step_s`` and ``corrector``, not by rtol/atol_km."""
 
     method: Literal["dop853", "adams", "gauss_jackson"] = Field(
         "dop853",
@@ -154,13 +154,22 @@ class Integrator(StrictModel):
         description=f"largest step [s]; at least {MIN_MAX_STEP_S} s and duration / {MAX_FORCED_STEPS:,} steps",
     )
     step_s: float | None = Field(
-        None, description=f"gauss_jackson's fixed step [s] (null: {GJ_DEFAULT_STEP_S:g} s); allowed "
-        f"{GJ_MIN_STEP_S:g}..{GJ_MAX_STEP_S:g} s and at least {GJ_MIN_STEPS_PER_REV} steps per revolution of the "
-        "initial orbit; only with method gauss_jackson",
+        None, description=f"gauss_jackson's fixed step [s] (null: {GJ_DEFAULT_STEP_S['pec']:g} s with corrector pec, "
+        f"{GJ_DEFAULT_STEP_S['pece']:g} s with pece); allowed {GJ_MIN_STEP_S:g}..{GJ_MAX_STEP_S:g} s and at least "
+        f"{GJ_MIN_STEPS_PER_REV} steps per revolution of the initial orbit; only with method gauss_jackson",
+    )
+    corrector: Literal["pec", "pece"] | None = Field(
+        None, description="gauss_jackson's corrector (null: pec): pec = one evaluation a step (predict, evaluate, "
+        "correct), pece = two (and evaluate at the corrected state); pec at 20 s is more accurate and cheaper than "
+        "pece at 30 s on the lunar orbits measured; only with method gauss_jackson",
     )
 
     @model_validator(mode="after")
     def _step_for_gauss_jackson(self):
+        if self.corrector is not None and self.method != "gauss_jackson":
+            raise_at("Integrator", ("corrector",), self.corrector,
+                     f"integrator.corrector is the corrector of method gauss_jackson (got method {self.method!r}); "
+                     "allowed: null, or set method to 'gauss_jackson'")
         if self.step_s is None:
             return self
         if self.method != "gauss_jackson":
@@ -173,8 +182,11 @@ class Integrator(StrictModel):
                      f"{GJ_MAX_STEP_S:g} s")
         return self
 
+    def gauss_jackson_corrector(self) -> str:
+        return "pec" if self.corrector is None else self.corrector
+
     def gauss_jackson_step_s(self) -> float:
-        return GJ_DEFAULT_STEP_S if self.step_s is None else self.step_s
+        return GJ_DEFAULT_STEP_S[self.gauss_jackson_corrector()] if self.step_s is None else self.step_s
 
 
 def _initial_period_s(initial: "InitialState") -> float | None:

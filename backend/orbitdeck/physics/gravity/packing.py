@@ -59,13 +59,15 @@ def pack_field(field: GravityField) -> np.ndarray:
 class GravityKernel:
     """A field truncated to ``degree`` x ``order``, packed for the compiled kernels."""
 
-    def __init__(self, field: GravityField, degree: int | None = None, order: int | None = None):
+    def __init__(self, field: GravityField, degree: int | None = None, order: int | None = None,
+                 packed: np.ndarray | None = None):
+        """``packed``: the result of ``pack_field`` for this truncation, when kept from an earlier process."""
         degree = field.max_degree if degree is None else degree
         order = degree if order is None else order
         self.field = field.truncated(degree, order)
         self.degree, self.order = degree, order
         self.mu, self.radius_km = field.mu_km3_s2, field.radius_km
-        self.grav = pack_field(self.field)
+        self.grav = pack_field(self.field) if packed is None else packed
 
     def pack(self):
         return self.grav, self.degree, self.order, self.mu, self.radius_km
