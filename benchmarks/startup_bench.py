@@ -2,7 +2,7 @@
 interpreter's own floors, and where a run's import time goes (``-X importtime``).
 
 Cases: a 1-minute propagation (thesis Table 3.1 orbit, 25x25, Earth and Sun); the 20-day LP165P
-25x25 Moon-only case with Gauss-Jackson (30 s step) and with the default DOP853. The Orekit
+25x25 Moon-only case with Gauss-Jackson (its default PEC corrector at 20 s) and with the default DOP853. The Orekit
 figure (a fresh JVM with Orekit on the same 20-day case, 5.5 s on this machine) is the one
 measured in issue 13; the ratio is printed against it.
 The same cases with ORBITDECK_AOT=0 show the numba path (its import and cache loads) side by side.
@@ -25,7 +25,7 @@ PRESET = "thesis-table-3.1-20d-25x25"
 MOON_ONLY = ["--set", "perturbations.earth=false", "--set", "perturbations.sun=false"]
 CASES = {
     "1-minute propagation (dop853)": ["--set", "duration_days=0.000694444444"],
-    "20 d 25x25 Moon only, gauss_jackson 30 s": MOON_ONLY + ["--set", "integrator.method=gauss_jackson"],
+    "20 d 25x25 Moon only, gauss_jackson (pec, 20 s)": MOON_ONLY + ["--set", "integrator.method=gauss_jackson"],
     "20 d 25x25 Moon only, dop853 (default)": MOON_ONLY,
 }
 HEAVY = ("numba", "llvmlite", "fastapi", "starlette", "uvicorn", "plotly", "viser", "dask", "distributed", "scipy.optimize",
@@ -96,7 +96,7 @@ def main() -> None:
             if name.startswith("20 d") else ""
         print(f"  {wall:7.3f} {cpu:7.3f}  orbitdeck run, {name}{ratio}")
     jit_env = {**os.environ, "ORBITDECK_AOT": "0"}
-    for name in ("1-minute propagation (dop853)", "20 d 25x25 Moon only, gauss_jackson 30 s"):
+    for name in ("1-minute propagation (dop853)", "20 d 25x25 Moon only, gauss_jackson (pec, 20 s)"):
         wall, cpu = _median_wall(_run_argv(CASES[name], out), args.repeat, jit_env)
         print(f"  {wall:7.3f} {cpu:7.3f}  the same with ORBITDECK_AOT=0 (numba's kernels): {name}")
     extra = CASES["1-minute propagation (dop853)"]
