@@ -8,10 +8,16 @@
 4. result fetch: a 50-day run sampled every 60 s (72,001 samples, ~70 MB of JSON) fetched
    with ?max_points=5000 (target <= 200 ms), first fetch and median of 20.
 
-5. round trip: a 0.1-day job submitted, polled and its result fetched, one at a time with warm
+5. round trip: a 0.1-day job submitted, waited for and its result fetched, one at a time with warm
    workers (issue 13: p50 <= 100 ms), split into queue wait, run (the job's own timestamps) and
-   the rest (HTTP, polling, storing and reading the result); and the 100-job throughput as a
-   fraction of the ideal (2 workers / median run time; issue 13: >= 80 %).
+   the rest (HTTP, waiting, storing and reading the result); waited for with one long poll
+   (``GET /api/jobs/{id}?wait_s=30``, answered when the job ends) and, for comparison, by polling
+   the status every 5 ms; and the 100-job throughput as a fraction of the ideal (2 workers /
+   median run time; issue 13: >= 80 %).
+
+A client waits for many jobs with one long poll at a time (the first unfinished job's, answered
+when it ends), not a status request per job every 20 ms, so the measured throughput is the
+service's, not that of a client flooding it with status requests.
 
 Run: ``python3 benchmarks/service_bench.py`` (about two minutes; uses both cores);
 ``--quick`` runs 1, 2 and 5 only.
@@ -75,18 +81,18 @@ class Service:
         self.client = httpx.Client(base_url=self.url, timeout=120)
 
     def wait(self, ids: list[str], timeout: float = 600.0) -> list[dict]:
+        """Statuses of ``ids`` once all have finished: long polls, one job after the other."""
         end = time.monotonic() + timeout
-        out = {}
-        while len(out) < len(ids):
-            for job_id in ids:
-                if job_id not in out:
-                    job = self.client.get(f"/api/jobs/{job_id}").json()
-                    if job["status"] in FINISHED:
-                        out[job_id] = job
-            if time.monotonic() > end:
-                raise RuntimeError("jobs did not finish")
-            time.sleep(0.02)
-        return [out[i] for i in ids]
+        out = []
+        for job_id in ids:
+            while True:
+                job = self.client.get(f"/api/jobs/{job_id}", params={"wait_s": 10}).json()
+                if job["status"] in FINISHED:
+                    out.append(job)
+                    break
+                if time.monotonic() > end:
+                    raise RuntimeError("jobs did not finish")
+        return out
 
     def close(self) -> None:
         self.client.close()
@@ -109,26 +115,40 @@ def warm_up(svc: Service) -> None:
     svc.wait(ids)
 
 
-def bench_round_trip(svc: Service, n: int = 21) -> None:
-    """0.1-day jobs one at a time: POST, poll every 5 ms, GET the result; where the time goes."""
-    totals, queued, running = [], [], []
-    for i in range(n):
-        t0 = time.perf_counter()
-        job_id = svc.client.post("/api/jobs", json=small_spec(2000 + i, 0.1), params={"cache": "false"}).json()["id"]
-        while True:
-            job = svc.client.get(f"/api/jobs/{job_id}").json()
-            if job["status"] in FINISHED:
-                break
-            time.sleep(0.005)
-        r = svc.client.get(f"/api/jobs/{job_id}/result")
-        r.json()
-        totals.append(time.perf_counter() - t0)
-        queued.append(time_of(job["started_at"]) - time_of(job["created_at"]))
-        running.append(time_of(job["finished_at"]) - time_of(job["started_at"]))
-    p50, q50, r50 = (statistics.median(x[1:]) * 1e3 for x in (totals, queued, running))
-    print(f"round trip: 0.1-day job submit -> result, one at a time, warm workers: p50 {p50:.0f} ms "
-          f"(target <= 100 ms) = queue wait {q50:.0f} ms + run {r50:.0f} ms + HTTP/poll/store/fetch "
-          f"{p50 - q50 - r50:.0f} ms (medians of {n - 1})")
+def _finished_by_long_poll(svc: Service, job_id: str) -> dict:
+    while True:
+        job = svc.client.get(f"/api/jobs/{job_id}", params={"wait_s": 30}).json()
+        if job["status"] in FINISHED:
+            return job
+
+
+def _finished_by_polling(svc: Service, job_id: str) -> dict:
+    while True:
+        job = svc.client.get(f"/api/jobs/{job_id}").json()
+        if job["status"] in FINISHED:
+            return job
+        time.sleep(0.005)
+
+
+def bench_round_trip(svc: Service, n: int = 41) -> None:
+    """0.1-day jobs one at a time: POST, wait (long poll, or polling every 5 ms), GET the result;
+    where the time goes."""
+    for label, finished in (("long poll", _finished_by_long_poll), ("polling every 5 ms", _finished_by_polling)):
+        totals, queued, running = [], [], []
+        for i in range(n):
+            t0 = time.perf_counter()
+            job_id = svc.client.post("/api/jobs", json=small_spec(2000 + i, 0.1), params={"cache": "false"}).json()["id"]
+            job = finished(svc, job_id)
+            r = svc.client.get(f"/api/jobs/{job_id}/result")
+            r.json()
+            totals.append(time.perf_counter() - t0)
+            queued.append(time_of(job["started_at"]) - time_of(job["created_at"]))
+            running.append(time_of(job["finished_at"]) - time_of(job["started_at"]))
+        p50, q50, r50 = (statistics.median(x[1:]) * 1e3 for x in (totals, queued, running))
+        p99 = sorted(totals[1:])[int(0.99 * (n - 1)) - 1] * 1e3
+        print(f"round trip ({label}): 0.1-day job submit -> result, one at a time, warm workers: p50 {p50:.0f} ms, "
+              f"p99 {p99:.0f} ms (target p50 <= 100 ms) = queue wait {q50:.0f} ms + run {r50:.0f} ms + "
+              f"HTTP/wait/store/fetch {p50 - q50 - r50:.0f} ms (medians of {n - 1})")
 
 
 def bench_submit_and_throughput(root: Path, quick: bool = False) -> None:

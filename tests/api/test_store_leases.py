@@ -223,3 +223,63 @@ def test_start_removes_only_partial_writes_no_live_replica_can_own(store_url, tm
         assert left == [f".{live}.tmp-0123abcd"] and executor.queued == [dead]
     finally:
         store.close()
+
+
+KILLED_WRITER = """
+import os, signal, sys
+from orbitdeck.execution.store import JobStore
+store = JobStore(sys.argv[1], lease_s=60)
+done = store.create_job({"kind": "selftest", "value": 1.0}, "h" * 64)["id"]          # durable commit
+queued = store.create_job({"kind": "selftest", "value": 2.0}, "i" * 64)["id"]
+assert store.claim_next("replica-k")[0] == done                                       # bookkeeping commits
+store.set_progress(done, 0.5, "half")
+assert store.finish_succeeded(done, done, "succeeded", {"total": 1.0}, owner="replica-k")
+running = store.claim_next("replica-k")[0]
+assert running == queued
+print(done, running, flush=True)
+os.kill(os.getpid(), signal.SIGKILL)                                                  # no clean shutdown
+"""
+
+
+def test_bookkeeping_commits_that_skip_the_disk_flush_survive_the_process_being_killed(store_url, tmp_path):
+    """claim, progress and finish commit without waiting for the disk (store docstring): a process
+    killed right after them (kill -9) leaves them all in the database, and the job it was running
+    is re-queued by the next replica's recovery."""
+    import os
+    import subprocess
+    import sys
+
+    repo = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(repo / "backend"), os.environ.get("PYTHONPATH", "")])}
+    run = subprocess.run([sys.executable, "-c", KILLED_WRITER, store_url], capture_output=True, text=True, env=env,
+                         timeout=120)
+    assert run.returncode == -9, run.stderr[-2000:]
+    done, running = run.stdout.split()
+    store = JobStore(store_url)
+    try:
+        job = store.get(done)
+        assert job["status"] == "succeeded" and job["progress"] == 1.0 and job["result_status"] == "succeeded"
+        assert json.loads(store.row(done).summary_json) == {"total": 1.0}
+        row = store.row(running)
+        assert row.status == "running" and row.lease_owner == "replica-k" and row.attempts == 1
+        assert store.recover("replica-k") == [running]   # the dead replica's job goes back to the queue
+    finally:
+        store.close()
+
+
+def test_a_finish_claims_the_next_job_in_the_same_transaction_and_only_for_the_lease_holder(store_url):
+    store = JobStore(store_url, lease_s=60)
+    try:
+        first = store.create_job({"kind": "selftest", "value": 1.0}, "1" * 64)["id"]
+        assert store.claim_next("replica-a")[0] == first
+        assert store.finish_succeeded_and_claim_next(first, first, "succeeded", {}, owner="replica-b") == (False, None)
+        assert store.get(first)["status"] == "running"
+        second = store.create_job({"kind": "selftest", "value": 2.0}, "2" * 64)["id"]
+        done, claimed = store.finish_succeeded_and_claim_next(first, first, "succeeded", {"total": 2.0}, owner="replica-a")
+        assert done is True and claimed == (second, {"kind": "selftest", "value": 2.0})
+        assert store.get(first)["status"] == "succeeded" and json.loads(store.row(first).summary_json) == {"total": 2.0}
+        row = store.row(second)
+        assert row.status == "running" and row.lease_owner == "replica-a" and row.attempts == 1
+        assert store.finish_succeeded_and_claim_next(second, second, "succeeded", {}, owner="replica-a") == (True, None)
+    finally:
+        store.close()

@@ -4,6 +4,8 @@ values), and a decimated history keeps every column's extrema."""
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -122,3 +124,37 @@ def test_start_up_removes_only_stale_partial_files(tmp_path):
     os.utime(dead, (old, old))
     assert files.remove_partial_writes() == 1
     assert not dead.exists() and live.exists()
+
+
+def test_a_job_shorter_than_the_hold_records_nothing_and_a_longer_one_every_chunk_in_order(tmp_path):
+    """hold_s: chunks of the job's first seconds wait unconverted; a job over by then converts none,
+    a job that outlasts the hold records each held chunk, in order, as a recorder without a hold does."""
+    calls = []
+
+    def convert(t, y):
+        calls.append(len(t))
+        return {"t_s": t, "x_km": y[:, 0]}
+
+    short = partials.PartialRecorder(lambda f, m="": None, tmp_path, "job-short", hold_s=60.0)
+    conv = partials.converting(short, convert)
+    for k in range(5):
+        conv.partial(np.arange(3.0) + 3 * k, np.ones((3, 6)))
+    assert calls == [] and partials.read_partial(tmp_path, "job-short")["histories"] is None
+    short.close()
+
+    chunks = [(np.arange(3.0) + 3 * k, np.full((3, 6), float(k))) for k in range(4)]
+    plain = partials.PartialRecorder(lambda f, m="": None, tmp_path, "job-plain")
+    held = partials.PartialRecorder(lambda f, m="": None, tmp_path, "job-held", hold_s=0.2)
+    conv_plain, conv_held = partials.converting(plain, convert), partials.converting(held, convert)
+    for t, y in chunks[:3]:
+        conv_plain.partial(t, y)
+        conv_held.partial(t, y)
+    assert partials.read_partial(tmp_path, "job-held")["chunks"] == 0
+    time.sleep(0.25)
+    conv_plain.partial(*chunks[3])
+    conv_held.partial(*chunks[3])
+    a, b = partials.read_partial(tmp_path, "job-plain"), partials.read_partial(tmp_path, "job-held")
+    assert a["chunks"] == b["chunks"] == 4 and a["histories"] == b["histories"]
+    assert b["histories"]["t_s"] == list(np.arange(12.0)) and b["histories"]["x_km"] == [0.0] * 3 + [1.0] * 3 + [2.0] * 3 + [3.0] * 3
+    plain.close()
+    held.close()

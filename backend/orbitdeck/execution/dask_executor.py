@@ -26,6 +26,7 @@ from orbitdeck.execution.leases import LeasedStore, LeaseKeeper, replica_id
 from orbitdeck.execution.store import JobStore
 from orbitdeck.execution.worker_common import (
     DASK_CANCEL_CHECK_S,
+    LIVE_HISTORY_HOLD_S,
     PROGRESS_STORE_INTERVAL_S,
     TimeLimitExceeded,
     import_plugins,
@@ -75,7 +76,8 @@ def dask_run_job(job_id: str, spec: dict, plugins: list[str], time_limit_s: floa
             )
 
     live = PartialSender(progress, lambda record: worker.log_event(
-        _PROGRESS_TOPIC, {"job_id": job_id, "event": "partial", "record": record}))  # live histories for the page
+        _PROGRESS_TOPIC, {"job_id": job_id, "event": "partial", "record": record}),
+        hold_s=LIVE_HISTORY_HOLD_S)  # live histories for the page
     try:
         live.phase("loading kernels")
         result = run_job(spec, live)

@@ -93,6 +93,9 @@ class LeasedStore:
     def finish_succeeded(self, job_id: str, result_key: str, result_status: str, summary: dict) -> bool:
         return self.store.finish_succeeded(job_id, result_key, result_status, summary, owner=self.owner)
 
+    def finish_succeeded_and_claim_next(self, job_id: str, result_key: str, result_status: str, summary: dict):
+        return self.store.finish_succeeded_and_claim_next(job_id, result_key, result_status, summary, owner=self.owner)
+
     def finish_failed(self, job_id: str, msg: str, diagnostic: str = "") -> bool:
         return self.store.finish_failed(job_id, msg, diagnostic, owner=self.owner)
 

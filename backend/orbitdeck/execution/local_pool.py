@@ -9,7 +9,8 @@ with the reason (exit code or signal) and is replaced; the service keeps serving
 writes the result files itself, then reports, and only then is the job marked succeeded.
 
 The queue is the database: each slot claims the oldest queued job itself (:meth:`JobStore.claim_next`,
-leased to this replica), polling every ``poll_s`` and woken at once by a submission to this replica,
+leased to this replica; a job's success and the slot's next claim are one transaction), polling
+every ``poll_s`` and woken at once by a submission to this replica,
 so jobs submitted through any replica run on whichever replica has a free worker. A
 :class:`~orbitdeck.execution.leases.LeaseKeeper` renews the leases; every finish is conditional on
 holding the lease. Jobs of a replica that died (its lease expired) are re-queued and run again,
@@ -32,6 +33,7 @@ from orbitdeck.execution.leases import LeasedStore, LeaseKeeper, replica_id
 from orbitdeck.execution.store import JobStore
 from orbitdeck.execution.worker_common import (
     CANCEL_GRACE_S,
+    LIVE_HISTORY_HOLD_S,
     PROGRESS_SEND_INTERVAL_S,
     PROGRESS_STORE_INTERVAL_S,
     TimeLimitExceeded,
@@ -107,7 +109,8 @@ def _worker_main(conn, results_dir: str, plugins: list[str]) -> None:
         if msg[0] != "run":
             continue  # a late cancel for a job that already ended
         _, job_id, spec = msg
-        live = PartialRecorder(_PipeProgress(conn, job_id), results_dir, job_id)  # live histories for the page
+        live = PartialRecorder(_PipeProgress(conn, job_id), results_dir, job_id,  # live histories for the page
+                               hold_s=LIVE_HISTORY_HOLD_S)
         try:
             live.phase("loading kernels")
             live(0.0, "loading kernels")
@@ -195,20 +198,22 @@ class _Slot(threading.Thread):
     # -- main loop
     def run(self) -> None:
         store, pool = self.pool.store, self.pool
+        claimed = None  # the next job, when the last one's finish claimed it (one transaction)
         while not pool.stopping.is_set():
-            try:
-                claimed = store.claim_next(pool.owner)
-            except Exception:  # database briefly unreachable: poll again
-                log.exception("claiming a job")
-                claimed = None
+            if claimed is None:
+                try:
+                    claimed = store.claim_next(pool.owner)
+                except Exception:  # database briefly unreachable: poll again
+                    log.exception("claiming a job")
             if claimed is None:
                 pool.wake.wait(pool.poll_s)
                 pool.wake.clear()
                 continue
             job_id, spec = claimed
+            claimed = None
             self.job_id = job_id
             try:
-                self._run_one(job_id, spec)
+                claimed = self._run_one(job_id, spec)
             except Exception as exc:  # supervisor bug: never leave a job "running" silently
                 log.exception("supervising job %s", job_id)
                 pool.leased.finish_failed(job_id, f"internal error supervising the job: {exc}",
@@ -226,7 +231,8 @@ class _Slot(threading.Thread):
                 pass
         self.kill()
 
-    def _run_one(self, job_id: str, spec: dict) -> None:
+    def _run_one(self, job_id: str, spec: dict) -> tuple[str, dict] | None:
+        """Run one job to its end; returns the next job when its finish claimed one."""
         store, pool = self.pool.leased, self.pool
         cancel = pool.cancel_events.setdefault(job_id, threading.Event())
         if self.proc is None or not self.proc.is_alive():
@@ -274,8 +280,8 @@ class _Slot(threading.Thread):
                     if pending != last_seen:
                         last_seen, last_advance = pending, time.monotonic()
                 elif kind == "done":
-                    store.finish_succeeded(job_id, job_id, msg[1], msg[2])
-                    return
+                    _, claimed = store.finish_succeeded_and_claim_next(job_id, job_id, msg[1], msg[2])
+                    return claimed
                 elif kind == "error":
                     store.finish_failed(job_id, msg[1], msg[2])
                     return

@@ -7,12 +7,14 @@ translates HTTP to these calls and these exceptions to status codes.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import time
 from pathlib import Path
 from typing import Any
 
 from orbitdeck.execution.cache import code_version, spec_hash
+from orbitdeck.execution.finish_watch import FinishWatch
 from orbitdeck.execution.costguard import check_cost
 from orbitdeck.jobs.results import ResultFiles
 from orbitdeck.jobs.specs import SpecError, parse_spec
@@ -61,6 +63,8 @@ class JobService:
         self.queue_limit = queue_limit
         self.max_sweep_children = max_sweep_children
         self.code_version = code_version()
+        self.finishes = FinishWatch()
+        store.add_finish_listener(self.finishes.notify)
 
     def start(self) -> None:
         """Re-queue the jobs of dead replicas (expired leases; this replica's own from before a
@@ -151,6 +155,11 @@ class JobService:
         if job is None:
             raise JobNotFound(job_id)
         return job
+
+    async def wait_finished(self, job_id: str, timeout_s: float) -> dict:
+        """The job's status once it has finished, or after ``timeout_s`` (long polling)."""
+        return await self.finishes.wait(job_id, timeout_s, lambda: asyncio.to_thread(self.status, job_id),
+                                        lambda job: job["status"] in FINISHED)
 
     def result_key(self, job_id: str) -> str:
         row = self.store.row(job_id)

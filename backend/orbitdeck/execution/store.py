@@ -13,6 +13,18 @@ that lost its lease cannot overwrite the job. :meth:`reclaim_expired` re-queues 
 has expired (their replica died), never a live replica's jobs. Lease expiries are compared on the
 replicas' UTC clocks: keep them synchronized (NTP) well within the lease length.
 
+Durability: a write a client was told about (a submitted job or sweep, a cancel request, a share
+link) is flushed to disk before the call returns (SQLite ``synchronous=FULL`` for that commit;
+PostgreSQL's default ``synchronous_commit``). The executors' bookkeeping (claim, lease renewal,
+progress, a job's finish, re-queueing) commits without waiting for the disk (SQLite
+``synchronous=NORMAL`` in WAL mode, PostgreSQL ``synchronous_commit = off`` for that transaction):
+it is visible to every reader at once and survives the service being killed (the commit is in the
+operating system's cache), and neither database can be corrupted by it; only a crash of the whole
+machine within a moment of such a commit can undo it, which returns the job to its previous state
+(queued, or running under a lease that expires), so it is claimed and run again under the same id
+and its result files (written and fsynced before the finish) are replaced atomically. The next
+durable commit flushes the earlier ones with it (the WAL is written in order).
+
 Job ids are ``uuid4`` hex (122 random bits, not sequential); share tokens are
 ``secrets.token_urlsafe(24)`` (192 bits) and only their SHA-256 is stored. The schema is made and
 upgraded by the Alembic migrations in :mod:`orbitdeck.execution.migrations`.
@@ -20,6 +32,7 @@ upgraded by the Alembic migrations in :mod:`orbitdeck.execution.migrations`.
 
 from __future__ import annotations
 
+import collections
 import contextlib
 import hashlib
 import json
@@ -28,7 +41,7 @@ import threading
 import uuid
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from sqlalchemy import (
     Boolean,
@@ -112,25 +125,35 @@ class SweepRow(Base):
     job_ids_json: Mapped[str] = mapped_column(Text)
 
 
-class _FifoLock:
-    """A lock granted in arrival order (``threading.Lock`` is not fair: a busy thread re-taking it
-    can keep others waiting for seconds)."""
+class _WriteTurns:
+    """Turns at the write lock in arrival order (``threading.Lock`` is not fair: a busy thread
+    re-taking it can keep others waiting for seconds), the executors' short bookkeeping writes
+    (``urgent``: a claim or finish a worker waits for) before queued submissions, each of which
+    holds the lock through its disk flush (many clients submitting at once would otherwise idle
+    the workers behind a queue of flushes)."""
 
     def __init__(self):
         self._cond = threading.Condition()
-        self._issued = 0
-        self._serving = 0
+        self._waiting: dict[bool, collections.deque] = {True: collections.deque(), False: collections.deque()}
+        self._busy = False
 
-    def __enter__(self):
-        with self._cond:
-            ticket = self._issued
-            self._issued += 1
-            self._cond.wait_for(lambda: self._serving == ticket)
+    def _next(self):
+        return (self._waiting[True] or self._waiting[False])[0]
 
-    def __exit__(self, *exc):
+    @contextlib.contextmanager
+    def turn(self, urgent: bool = False):
+        ticket = object()
         with self._cond:
-            self._serving += 1
-            self._cond.notify_all()
+            self._waiting[urgent].append(ticket)
+            self._cond.wait_for(lambda: not self._busy and self._next() is ticket)
+            self._waiting[urgent].popleft()
+            self._busy = True
+        try:
+            yield
+        finally:
+            with self._cond:
+                self._busy = False
+                self._cond.notify_all()
 
 
 class QueueFull(RuntimeError):
@@ -157,6 +180,11 @@ def _queued_row(spec: dict, spec_hash: str, now, sweep_id) -> "JobRow":
         cancel_requested=False,
         sweep_id=sweep_id,
     )
+
+
+def _oldest_queued():
+    """SELECT the id of the job queued longest (the next one to claim)."""
+    return select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id).limit(1)
 
 
 def _token_digest(token: str) -> str:
@@ -206,16 +234,28 @@ class JobStore:
         # SQLite has one write lock per file and its busy handler retries by sleeping in growing steps,
         # so threads of one process contending for it starve each other (p99 of seconds); they take
         # turns on this lock instead and only other processes ever wait in SQLite's handler.
-        self._write_lock = _FifoLock() if self.dialect == "sqlite" else None
+        self._write_lock = _WriteTurns() if self.dialect == "sqlite" else None
+        self._finish_listeners: list[Callable[[str], None]] = []
+
+    def add_finish_listener(self, listener: Callable[[str], None]) -> None:
+        """``listener(job_id)`` is called after a transition of this store to a final status commits
+        (in the thread that made it; a job finished through another process's store is not seen)."""
+        self._finish_listeners.append(listener)
 
     @contextlib.contextmanager
-    def _write(self):
-        """A write transaction (committed at the end, rolled back on an exception)."""
+    def _write(self, durable: bool = True):
+        """A write transaction (committed at the end, rolled back on an exception). ``durable``:
+        the commit waits until it is on disk; otherwise only until it is visible (bookkeeping the
+        lease recovery redoes after a machine crash; see the module docstring)."""
         if self._write_lock is None:
             with self._session.begin() as s:
+                if not durable and self.dialect == "postgresql":
+                    s.execute(text("SET LOCAL synchronous_commit = off"))
                 yield s
             return
-        with self._write_lock, self._session.begin() as s:
+        with self._write_lock.turn(urgent=not durable), self._session.begin() as s:
+            # outside the transaction (pysqlite begins it at the first write statement); applies to its commit
+            s.execute(text("PRAGMA synchronous=FULL" if durable else "PRAGMA synchronous=NORMAL"))
             yield s
 
     @property
@@ -316,15 +356,27 @@ class JobStore:
         with self._session() as s:
             return s.scalar(select(func.count()).select_from(JobRow).where(JobRow.status.in_(ACTIVE))) or 0
 
-    def _transition(self, job_id: str, from_status: tuple[str, ...], owner: str | None = None, **values) -> bool:
+    def _transition(self, job_id: str, from_status: tuple[str, ...], owner: str | None = None,
+                    durable: bool | None = None, **values) -> bool:
         """Conditional update: only from ``from_status``, and (``owner`` given) only while that
-        replica holds the job's lease."""
+        replica holds the job's lease. An executor's update (``owner`` given) is bookkeeping the
+        lease recovery redoes; any other (a user's cancel, a finish outside a lease) is durable."""
+        with self._write(durable=owner is None if durable is None else durable) as s:
+            changed = self._update_if(s, job_id, from_status, owner, values)
+        if changed and values.get("status") in FINISHED:
+            self._announce_finish(job_id)
+        return changed
+
+    @staticmethod
+    def _update_if(s, job_id: str, from_status: tuple[str, ...], owner: str | None, values: dict) -> bool:
         where = [JobRow.id == job_id, JobRow.status.in_(from_status)]
         if owner is not None:
             where.append(JobRow.lease_owner == owner)
-        with self._write() as s:
-            res = s.execute(update(JobRow).where(*where).values(**values))
-            return res.rowcount == 1
+        return s.execute(update(JobRow).where(*where).values(**values)).rowcount == 1
+
+    def _announce_finish(self, job_id: str) -> None:
+        for listener in self._finish_listeners:
+            listener(job_id)
 
     def _lease_values(self, owner: str | None) -> dict:
         if owner is None:
@@ -337,6 +389,7 @@ class JobStore:
         ok = self._transition(
             job_id,
             ("queued",),
+            durable=False,
             status="running",
             started_at=_now(),
             progress=0.0,
@@ -352,40 +405,46 @@ class JobStore:
     def claim_next(self, owner: str) -> tuple[str, dict] | None:
         """Take the oldest queued job for ``owner``: (job id, spec), or None when none is queued.
 
-        PostgreSQL: ``SELECT … FOR UPDATE SKIP LOCKED`` so concurrent claimers take different rows
-        without waiting; SQLite: inside its single write lock. Both then run the conditional
-        ``UPDATE … WHERE status = 'queued'``, so a row is claimed by exactly one caller."""
-        oldest = select(JobRow.id).where(JobRow.status == "queued").order_by(JobRow.created_at, JobRow.id).limit(1)
+        One conditional ``UPDATE … WHERE id = (oldest queued) AND status = 'queued' RETURNING``: on
+        PostgreSQL the oldest is picked ``FOR UPDATE SKIP LOCKED`` so concurrent claimers take
+        different rows without waiting; on SQLite the statement runs under its single write lock.
+        Either way a row is claimed by exactly one caller."""
+        oldest = _oldest_queued()
         with self._session() as s:  # cheap read first: idle polling takes no lock
             if s.scalar(oldest) is None:
                 return None
         for _ in range(8):
-            with self._write() as s:
-                if self.dialect == "sqlite":
-                    s.execute(text("UPDATE jobs SET status = status WHERE 1 = 0"))  # take the write lock now
-                job_id = s.scalar(oldest.with_for_update(skip_locked=True))
-                if job_id is None:
+            with self._write(durable=False) as s:
+                claimed = self._claim_oldest(s, owner)
+            if claimed is not None:
+                return claimed
+            with self._session() as s:  # taken by another claimer meanwhile, or none left
+                if s.scalar(oldest) is None:
                     return None
-                res = s.execute(
-                    update(JobRow)
-                    .where(JobRow.id == job_id, JobRow.status == "queued")
-                    .values(
-                        status="running",
-                        started_at=_now(),
-                        progress=0.0,
-                        message="started",
-                        attempts=JobRow.attempts + 1,
-                        **self._lease_values(owner),
-                    )
-                )
-                if res.rowcount == 1:
-                    return job_id, json.loads(s.scalar(select(JobRow.spec_json).where(JobRow.id == job_id)))
         return None
+
+    def _claim_oldest(self, s, owner: str) -> tuple[str, dict] | None:
+        oldest = _oldest_queued()
+        claimed = s.execute(
+            update(JobRow)
+            .where(JobRow.id == oldest.with_for_update(skip_locked=True).scalar_subquery(), JobRow.status == "queued")
+            .values(
+                status="running",
+                started_at=_now(),
+                progress=0.0,
+                message="started",
+                attempts=JobRow.attempts + 1,
+                **self._lease_values(owner),
+            )
+            .returning(JobRow.id, JobRow.spec_json)
+            .execution_options(synchronize_session=False)
+        ).first()
+        return None if claimed is None else (claimed.id, json.loads(claimed.spec_json))
 
     def renew(self, owner: str) -> tuple[set[str], set[str]]:
         """The heartbeat: extend every lease ``owner`` holds; returns (ids it holds, those of them
         whose cancel was requested, from any replica)."""
-        with self._write() as s:
+        with self._write(durable=False) as s:
             s.execute(
                 update(JobRow)
                 .where(JobRow.lease_owner == owner, JobRow.status == "running")
@@ -406,7 +465,7 @@ class JobStore:
         if previous_owner is not None:
             dead = dead | (JobRow.lease_owner == previous_owner)
         running_dead = (JobRow.status == "running") & dead
-        with self._write() as s:
+        with self._write(durable=False) as s:
             s.execute(
                 update(JobRow)
                 .where(running_dead, JobRow.cancel_requested.is_(True))
@@ -438,7 +497,7 @@ class JobStore:
     def set_progress(self, job_id: str, fraction: float, message: str) -> bool:
         """Record progress; returns True if a cancel was requested meanwhile."""
         fraction = min(max(float(fraction), 0.0), 1.0)
-        with self._write() as s:
+        with self._write(durable=False) as s:
             s.execute(
                 update(JobRow)
                 .where(JobRow.id == job_id, JobRow.status == "running")
@@ -446,22 +505,29 @@ class JobStore:
             )
             return bool(s.scalar(select(JobRow.cancel_requested).where(JobRow.id == job_id)))
 
+    @staticmethod
+    def _succeeded_values(result_key: str, result_status: str, summary: dict) -> dict:
+        return dict(lease_expires_at=None, status="succeeded", progress=1.0, message="done", finished_at=_now(),
+                    result_key=result_key, result_status=str(result_status)[:500], summary_json=json.dumps(summary))
+
     def finish_succeeded(
         self, job_id: str, result_key: str, result_status: str, summary: dict, owner: str | None = None
     ) -> bool:
-        return self._transition(
-            job_id,
-            ("running",),
-            owner,
-            lease_expires_at=None,
-            status="succeeded",
-            progress=1.0,
-            message="done",
-            finished_at=_now(),
-            result_key=result_key,
-            result_status=str(result_status)[:500],
-            summary_json=json.dumps(summary),
-        )
+        return self._transition(job_id, ("running",), owner, **self._succeeded_values(result_key, result_status, summary))
+
+    def finish_succeeded_and_claim_next(
+        self, job_id: str, result_key: str, result_status: str, summary: dict, owner: str
+    ) -> tuple[bool, tuple[str, dict] | None]:
+        """:meth:`finish_succeeded` and :meth:`claim_next` in one transaction (one commit, one turn
+        at the write lock), so a worker goes from one job to the next without a second round trip:
+        (finished, the next job or None)."""
+        with self._write(durable=False) as s:
+            finished = self._update_if(s, job_id, ("running",), owner,
+                                       self._succeeded_values(result_key, result_status, summary))
+            claimed = self._claim_oldest(s, owner)
+        if finished:
+            self._announce_finish(job_id)
+        return finished, claimed
 
     def finish_failed(self, job_id: str, msg: str, diagnostic: str = "", owner: str | None = None) -> bool:
         """Fail a job. Both texts are shown to users (also on shared pages), so they are cut to

@@ -16,6 +16,7 @@ log = logging.getLogger("orbitdeck.executors")
 PROGRESS_SEND_INTERVAL_S = 0.1  # worker -> supervisor
 PROGRESS_STORE_INTERVAL_S = 0.25  # supervisor -> database
 CANCEL_GRACE_S = 1.0  # time a job gets to stop by itself before its process is killed
+LIVE_HISTORY_HOLD_S = 0.3  # a job's live histories start once it has run this long (jobs/partials.py)
 DASK_CANCEL_CHECK_S = 0.5
 
 

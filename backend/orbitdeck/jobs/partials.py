@@ -14,7 +14,10 @@ The propagation and control loops call ``progress.partial(...)`` with raw arrays
 rotating frame) when the progress object has it; the job kinds wrap the progress with a
 converter (:func:`converting`) that turns them into result units. Each chunk keeps at most its
 share of :data:`PARTIAL_POINTS` over the whole span (per-bucket extrema kept), so a live plot
-costs about what the final one does.
+costs about what the final one does. A recorder made with ``hold_s`` keeps the raw chunks of its
+first ``hold_s`` seconds unconverted and records them (in order, one chunk each) only once the job
+outlasts that: a job over before anyone could watch it (the dashboard polls every 0.6 s) spends
+nothing on live histories, which for a 0.1-day propagation cost as much as its integration.
 """
 
 from __future__ import annotations
@@ -53,8 +56,9 @@ class _PartialSink:
     """A progress callback with a ``partial`` sink: forwards progress to ``progress`` and hands
     phases and sample chunks, as records, to :meth:`_line` (a file, or a message to the API)."""
 
-    def __init__(self, progress: Callable[[float, str], None]):
+    def __init__(self, progress: Callable[[float, str], None], hold_s: float = 0.0):
         self.progress = progress
+        self.hold_until = time.monotonic() + hold_s
         self.chunks = 0
         self.computing = False
         self.fraction, self.message = 0.0, ""
@@ -68,6 +72,10 @@ class _PartialSink:
 
     def _line(self, record: dict) -> None:
         raise NotImplementedError
+
+    def holding(self) -> bool:
+        """True while chunks are still held back (the first ``hold_s`` seconds of the job)."""
+        return time.monotonic() < self.hold_until
 
     def phase(self, name: str) -> None:
         """A named phase of the run ("loading kernels", "computing", "writing result")."""
@@ -86,8 +94,9 @@ class _PartialSink:
 class PartialRecorder(_PartialSink):
     """The local worker's recorder: appends the records to the job's partial file itself."""
 
-    def __init__(self, progress: Callable[[float, str], None], results_root: Path | str, job_id: str):
-        super().__init__(progress)
+    def __init__(self, progress: Callable[[float, str], None], results_root: Path | str, job_id: str,
+                 hold_s: float = 0.0):
+        super().__init__(progress, hold_s)
         self.path = partial_path(results_root, job_id)
         try:  # a re-run of a recovered job starts afresh; no writable folder: the job runs without live histories
             self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -120,8 +129,8 @@ class PartialSender(_PartialSink):
     process that follows the job appends it with :func:`append_partial`, so the worker needs no
     access to the results volume."""
 
-    def __init__(self, progress: Callable[[float, str], None], send: Callable[[dict], None]):
-        super().__init__(progress)
+    def __init__(self, progress: Callable[[float, str], None], send: Callable[[dict], None], hold_s: float = 0.0):
+        super().__init__(progress, hold_s)
         self.send = send
 
     def _line(self, record: dict) -> None:
@@ -154,16 +163,25 @@ def remove_partial(results_root: Path | str, job_id: str) -> None:
 
 
 class _Converting:
-    """Progress whose ``partial(*arrays)`` converts raw arrays with ``convert`` before recording."""
+    """Progress whose ``partial(*arrays)`` converts raw arrays with ``convert`` before recording;
+    while the recorder is :meth:`~_PartialSink.holding`, the raw arrays wait unconverted."""
 
     def __init__(self, progress, convert: Callable[..., dict]):
         self.progress = progress
         self.convert = convert
+        self.held: list[tuple] = []
+        self.holding = getattr(progress, "holding", lambda: False)
 
     def __call__(self, fraction: float, message: str = "") -> None:
         self.progress(fraction, message)
 
     def partial(self, *arrays) -> None:
+        if self.holding():
+            self.held.append(arrays)  # the loops hand over fresh arrays they do not change afterwards
+            return
+        for held in self.held:
+            self.progress.partial(self.convert(*held))
+        self.held.clear()
         self.progress.partial(self.convert(*arrays))
 
 

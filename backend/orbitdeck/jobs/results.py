@@ -9,7 +9,9 @@ A result lives in ``<results_dir>/<key[:2]>/<key>/``:
 - ``meta.json``    the result without those series.
 
 The files are written into a temporary folder which is renamed into place, so a reader (or
-a restart) sees a complete result or none. "Time series" follows the HTTP contract: every
+a restart) sees a complete result or none. The files and the folder are fsynced before the rename
+(all at once, so the filesystem commits them together: one journal commit on ext4 rather than one
+per file) and the parent folder after it. "Time series" follows the HTTP contract: every
 list whose length equals ``len(t_s)``, at top level or one level down.
 """
 
@@ -18,9 +20,11 @@ from __future__ import annotations
 import os
 import re
 import shutil
+import threading
 import time
 import unicodedata
 import uuid
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any, Callable, Iterator
 
@@ -168,11 +172,36 @@ def downsample(result: dict, max_points: int) -> dict:
     return out
 
 
-def _fsync_write(path: Path, data: bytes) -> None:
-    with open(path, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
+_SYNC_POOL: ThreadPoolExecutor | None = None
+_SYNC_POOL_LOCK = threading.Lock()
+
+
+def fsync_together(fds: list[int]) -> None:
+    """fsync every descriptor, concurrently: the filesystem folds the concurrent requests into one
+    journal commit (ext4, XFS), where one after the other each waits for its own (≈4 ms each here)."""
+    global _SYNC_POOL
+    if len(fds) <= 1:
+        for fd in fds:
+            os.fsync(fd)
+        return
+    with _SYNC_POOL_LOCK:
+        if _SYNC_POOL is None:
+            _SYNC_POOL = ThreadPoolExecutor(max_workers=8, thread_name_prefix="orbitdeck-fsync")
+    for future in [_SYNC_POOL.submit(os.fsync, fd) for fd in fds]:
+        future.result()  # an fsync error (disk full, I/O error) fails the write
+
+
+def _write_file(path: Path, data: bytes) -> int:
+    """Write ``data`` to a new file and return its open descriptor (for :func:`fsync_together`)."""
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o644)
+    try:
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
+    except BaseException:
+        os.close(fd)
+        raise
+    return fd
 
 
 class ResultFiles:
@@ -215,11 +244,13 @@ class ResultFiles:
         return (self.folder(key) / "result.json").is_file()
 
     def write(self, key: str, result: dict) -> Path:
-        """Write the three files into a temporary folder, fsync, and rename it into place."""
+        """Write the four files into a temporary folder, fsync them and the folder together, and
+        rename it into place (then fsync the parent folder, so the rename is on disk too)."""
         final = self.folder(key)
         final.parent.mkdir(parents=True, exist_ok=True)
         tmp = final.parent / f".{key}.tmp-{uuid.uuid4().hex[:8]}"
         tmp.mkdir()
+        fds: list[int] = []
         try:
             meta = dict(result)
             columns: list[dict] = []
@@ -242,11 +273,12 @@ class ResultFiles:
             matrix = np.hstack(blocks) if blocks else np.zeros((n, 0))
             with open(tmp / "series.npy", "wb") as f:
                 np.save(f, np.ascontiguousarray(matrix))
-                f.flush()
-                os.fsync(f.fileno())
-            _fsync_write(tmp / "series.json", dumps({"n": n, "columns": columns}))
-            _fsync_write(tmp / "meta.json", dumps(meta))
-            _fsync_write(tmp / "result.json", dumps(result))
+                fds.append(os.dup(f.fileno()))  # flushed by the close; synced with the others
+            fds.append(_write_file(tmp / "series.json", dumps({"n": n, "columns": columns})))
+            fds.append(_write_file(tmp / "meta.json", dumps(meta)))
+            fds.append(_write_file(tmp / "result.json", dumps(result)))
+            fds.append(os.open(tmp, os.O_RDONLY))  # the folder's entries for the four files
+            fsync_together(fds)
             if final.exists():  # a re-run of an interrupted job: replace, never duplicate
                 shutil.rmtree(final)
             os.rename(tmp, final)
@@ -258,6 +290,9 @@ class ResultFiles:
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
+        finally:
+            for fd in fds:
+                os.close(fd)
         return final
 
     def full_path(self, key: str) -> Path:

@@ -26,6 +26,7 @@ MAX_POINTS_LIMIT = 10_000_000
 MAX_IDS = 180
 SSE_POLL_S = 0.25
 SSE_HEARTBEAT_S = 10.0
+MAX_WAIT_S = 60.0  # longest long poll of a job's status
 
 
 
@@ -151,8 +152,16 @@ def list_jobs(
 
 
 @router.get("/{job_id}", response_model=JobStatus, responses=ERRORS_404, summary="Job status")
-def job_status(job_id: str, service: JobService = Depends(get_service)):
-    return service.status(job_id)
+async def job_status(
+    job_id: str,
+    wait_s: float = Query(0.0, ge=0.0, le=MAX_WAIT_S, description="if the job is queued or running, answer when it "
+                          "finishes or after this many seconds, whichever comes first (long polling) [s]"),
+    service: JobService = Depends(get_service),
+):
+    job = await run_in_threadpool(service.status, job_id)
+    if wait_s > 0 and job["status"] not in FINISHED:
+        job = await service.wait_finished(job_id, wait_s)
+    return job
 
 
 @router.get(
