@@ -66,3 +66,19 @@ def test_the_watch_wakes_on_a_notification_and_sees_other_replicas_finishes_on_i
     # neither: the wait ends at its timeout with the job still running
     job, elapsed, left = _status_after(60.0, notify=False, recheck_s=0.05, timeout_s=0.3)
     assert job["status"] == "running" and elapsed >= 0.3 and left == 0
+
+
+def test_a_progress_streams_pause_ends_when_the_job_finishes():
+    watch = FinishWatch()
+
+    async def main():
+        threading.Timer(0.1, watch.notify, args=("j3",)).start()
+        t0 = time.monotonic()
+        await watch.pause("j3", 5.0)             # woken by the finish
+        woken = time.monotonic() - t0
+        t0 = time.monotonic()
+        await watch.pause("j4", 0.2)             # nothing finishes: the whole pause
+        return woken, time.monotonic() - t0, watch.waiting()
+
+    woken, full, left = asyncio.run(main())
+    assert woken < 4.0 and full >= 0.2 and left == 0

@@ -1,5 +1,6 @@
 """Waiting for a job to finish without polling: ``GET /api/jobs/{id}?wait_s=…`` answers the moment
-the job ends instead of at the client's next poll.
+the job ends instead of at the client's next poll, and a progress stream (SSE) sends its ``done``
+event then rather than at its next 0.25 s poll.
 
 The store calls :meth:`FinishWatch.notify` after it commits a job's final status (see
 :meth:`orbitdeck.execution.store.JobStore.add_finish_listener`), from whichever thread did it (a
@@ -64,9 +65,21 @@ class FinishWatch:
                 remaining = end - loop.time()
                 if finished(job) or remaining <= 0:
                     return job
-                try:
-                    await asyncio.wait_for(event.wait(), min(remaining, self.recheck_s))
-                except asyncio.TimeoutError:
-                    pass
+                await _notified(event, min(remaining, self.recheck_s))
             finally:
                 self._unregister(job_id, event)
+
+    async def pause(self, job_id: str, seconds: float) -> None:
+        """Sleep ``seconds``, or less if the job finishes meanwhile (a progress stream's poll)."""
+        event = self._register(job_id)
+        try:
+            await _notified(event, seconds)
+        finally:
+            self._unregister(job_id, event)
+
+
+async def _notified(event: asyncio.Event, timeout_s: float) -> None:
+    try:
+        await asyncio.wait_for(event.wait(), timeout_s)
+    except asyncio.TimeoutError:
+        pass

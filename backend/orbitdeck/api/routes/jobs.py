@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import re
 from pathlib import Path
 
@@ -244,7 +243,7 @@ async def progress_events(request: Request, service: JobService, job_id: str, pu
             yield b": keep-alive\n\n"
         if await request.is_disconnected():
             return
-        await asyncio.sleep(SSE_POLL_S)
+        await service.finishes.pause(job_id, SSE_POLL_S)  # the done event goes out as the job ends
         idle += SSE_POLL_S
 
 
