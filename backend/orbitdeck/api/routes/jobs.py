@@ -157,10 +157,9 @@ async def job_status(
                           "finishes or after this many seconds, whichever comes first (long polling) [s]"),
     service: JobService = Depends(get_service),
 ):
-    job = await run_in_threadpool(service.status, job_id)
-    if wait_s > 0 and job["status"] not in FINISHED:
-        job = await service.wait_finished(job_id, wait_s)
-    return job
+    if wait_s > 0:
+        return await service.wait_finished(job_id, wait_s)
+    return await run_in_threadpool(service.status, job_id)
 
 
 @router.get(
