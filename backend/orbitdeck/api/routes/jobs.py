@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import asyncio
 import re
 from pathlib import Path
 
@@ -26,6 +25,7 @@ MAX_POINTS_LIMIT = 10_000_000
 MAX_IDS = 180
 SSE_POLL_S = 0.25
 SSE_HEARTBEAT_S = 10.0
+MAX_WAIT_S = 60.0  # longest long poll of a job's status
 
 
 
@@ -151,8 +151,15 @@ def list_jobs(
 
 
 @router.get("/{job_id}", response_model=JobStatus, responses=ERRORS_404, summary="Job status")
-def job_status(job_id: str, service: JobService = Depends(get_service)):
-    return service.status(job_id)
+async def job_status(
+    job_id: str,
+    wait_s: float = Query(0.0, ge=0.0, le=MAX_WAIT_S, description="if the job is queued or running, answer when it "
+                          "finishes or after this many seconds, whichever comes first (long polling) [s]"),
+    service: JobService = Depends(get_service),
+):
+    if wait_s > 0:
+        return await service.wait_finished(job_id, wait_s)
+    return await run_in_threadpool(service.status, job_id)
 
 
 @router.get(
@@ -235,7 +242,7 @@ async def progress_events(request: Request, service: JobService, job_id: str, pu
             yield b": keep-alive\n\n"
         if await request.is_disconnected():
             return
-        await asyncio.sleep(SSE_POLL_S)
+        await service.finishes.pause(job_id, SSE_POLL_S)  # the done event goes out as the job ends
         idle += SSE_POLL_S
 
 
