@@ -76,8 +76,12 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeat", type=int, default=7)
     args = ap.parse_args()
+    # Python's bytecode cache as a user's machine has it: PYTHONDONTWRITEBYTECODE (set in some shells and
+    # containers) would compile every orbitdeck module from source in every process (20-30 ms here).
+    os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
     out = os.path.join(tempfile.mkdtemp(), "result.json")
-    subprocess.run(_run_argv(CASES["1-minute propagation (dop853)"], out), check=True, capture_output=True)  # cache
+    for extra in CASES.values():  # numba's cache and the bytecode of every module a case imports
+        subprocess.run(_run_argv(extra, out), check=True, capture_output=True)
     from orbitdeck import aot
 
     built = aot.kernels() is not None
@@ -85,10 +89,12 @@ def main() -> None:
           f"ahead-of-time kernels {'built' if built else 'NOT built (run orbitdeck warmup)'}: {aot.module_path()}")
     floors = {"python -c pass": "pass", "python -c 'import numpy'": "import numpy",
               "python -c 'import numpy, pydantic'": "import numpy, pydantic",
+              "the same with OPENBLAS_NUM_THREADS=1 (as orbitdeck run sets it)": "import numpy, pydantic",
               "python -c 'import numba' (imports scipy.linalg)": "import numba"}
     print(f"  {'wall s':>7} {'cpu s':>7}")
     for name, code in floors.items():
-        wall, cpu = _median_wall([sys.executable, "-c", code], args.repeat)
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"} if "OPENBLAS" in name else None
+        wall, cpu = _median_wall([sys.executable, "-c", code], args.repeat, env)
         print(f"  {wall:7.3f} {cpu:7.3f}  {name}")
     for name, extra in CASES.items():
         wall, cpu = _median_wall(_run_argv(extra, out), args.repeat)

@@ -23,6 +23,9 @@ def _print_progress(fraction: float, message: str = "") -> None:
 
 
 def _cmd_run(args) -> int:
+    # One job in one process: OpenBLAS's thread pool (started when NumPy is imported, not yet here) does
+    # nothing for the 3x3-6x6 algebra of a job and costs ≈50 ms of CPU and 20-70 ms of wall at each start.
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from orbitdeck.jobs.presets import load_preset
     from orbitdeck.jobs.runner import run_job
 
@@ -51,14 +54,16 @@ def _cmd_run(args) -> int:
     result = run_job(model, progress=None if args.quiet else _print_progress)
     if not args.quiet and sys.stderr.isatty():
         sys.stderr.write("\n")
+    from orbitdeck.jobs.results import dumps  # the service's encoding: orjson, NaN/inf as null (valid JSON)
+
     out = Path(args.out) if args.out else None
-    text = json.dumps(result)
+    data = dumps(result)
     if out:
         out.parent.mkdir(parents=True, exist_ok=True)
-        out.write_text(text)
-        print(f"{result['status']}; wrote {out} ({len(text) / 1e6:.1f} MB, {result['stats'].get('wall_s', 0):.2f} s)")
+        out.write_bytes(data)
+        print(f"{result['status']}; wrote {out} ({len(data) / 1e6:.1f} MB, {result['stats'].get('wall_s', 0):.2f} s)")
     else:
-        print(text)
+        print(data.decode())
     return 0
 
 
