@@ -78,7 +78,7 @@ def main() -> None:
     print(f"20 d LP165P 25x25 Moon only; reference DOP853 rtol 5e-15 ({ref.rhs_evaluations} evaluations), its own "
           f"error vs rtol 1e-14: {1000 * np.linalg.norm(ref.y[-1, :3] - ref2.y[-1, :3]):.5f} m")
     print(f"floor: right-hand side alone {floor_us:.3f} µs (CPU) per evaluation; load average {os.getloadavg()[0]:.1f}")
-    print(f"{'integrator':<30} {'evals':>8} {'evals/day':>10} {'wall s':>8} {'cpu s':>8} {'µs/eval':>8} {'× floor':>8} "
+    print(f"{'integrator':<33} {'evals':>8} {'evals/day':>10} {'wall s':>8} {'cpu s':>8} {'µs/eval':>8} {'× floor':>8} "
           f"{'final pos err m':>16}")
     rows = [(f"gauss_jackson {c} {h:g} s{' (default)' if c == 'pec' and h == 20 else ''}",
              lambda h=h, c=c: propagate_gauss_jackson(fm, 0.0, y0, T, t_out, step_s=h, events=ev, chunks=50, corrector=c))
@@ -90,7 +90,7 @@ def main() -> None:
         traj, wall, cpu = _median_run(fn, args.repeat)
         err_m = 1000 * np.linalg.norm(traj.y[-1, :3] - ref.y[-1, :3])
         us = 1e6 * cpu / traj.rhs_evaluations
-        print(f"{name:<30} {traj.rhs_evaluations:>8d} {traj.rhs_evaluations / SPAN_DAYS:>10.0f} {wall:>8.3f} {cpu:>8.3f} "
+        print(f"{name:<33} {traj.rhs_evaluations:>8d} {traj.rhs_evaluations / SPAN_DAYS:>10.0f} {wall:>8.3f} {cpu:>8.3f} "
               f"{us:>8.3f} {us / floor_us:>8.2f} {err_m:>16.5f}")
 
 
