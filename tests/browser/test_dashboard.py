@@ -253,7 +253,9 @@ def test_jobs_list_and_cancel(editor):
     page.click("#cancel-button")
     assert wait_finished(page) == "cancelled"
     page.click("#tab-jobs")
-    page.wait_for_selector("#jobs-list")
+    # the table refreshes from the service on opening (a fetch): the done event may reach the page first
+    page.wait_for_function("() => document.querySelector('#jobs-list .badge')?.textContent === 'cancelled'",
+                           timeout=10_000)
     badges = page.eval_on_selector_all("#jobs-list .badge", "bs => bs.map(b => b.textContent)")
     assert badges[0] == "cancelled"
     assert badges.count("succeeded") >= 4  # the 50-day run, the PCO and the two sweep children
