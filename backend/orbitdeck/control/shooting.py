@@ -24,11 +24,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from orbitdeck.control import cost as C
 from orbitdeck.control import costates as K
 from orbitdeck.propagation import integrator as itg
 
 _NO_EVENTS = (np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64))
-STM_TOL_FACTOR = np.sqrt(K.N_BASE / K.N_STM)  # the RMS error norm counts every component
 
 
 @dataclass
@@ -39,6 +39,8 @@ class Integration:
     steps: int
     rhs_evaluations: int
     status: int
+    step_s: float = 0.0       # the step size to continue with (a warm first step for the next integration)
+    dv_exact: bool = True     # Δv = ∫|u| dt integrated to the tolerance (False: left out of the error control)
 
     @property
     def ok(self) -> bool:
@@ -60,32 +62,51 @@ class ArcSolution:
     extra: dict = field(default_factory=dict)
 
 
+def dv_feeds_back(cp: np.ndarray) -> bool:
+    """Whether the arc's Δv enters its dynamics: through the thrust cap u_max(Δv) = F_max/m(t) (and the power
+    model, which needs the cap). Without a cap Δv = ∫|u| dt is a quadrature the state and costates never read."""
+    return bool(cp[C.CP_UMAX] > 0.0)
+
+
 def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: np.ndarray, with_stm: bool,
-              rtol: float, atol13: np.ndarray, max_steps: int = 2_000_000) -> Integration:
-    """Integrate state + costates (and optionally the variational columns) from t0 to t1."""
+              rtol: float, atol13: np.ndarray, max_steps: int = 2_000_000, h0: float = 0.0,
+              exact_dv: bool = True) -> Integration:
+    """Integrate state + costates (and optionally the variational columns) from t0 to t1.
+
+    ``h0`` > 0: the first trial step [s] (0: Hairer's automatic guess, which starts ~1e3× too small and takes
+    4-5 steps to reach the arc's step). ``exact_dv`` False leaves the Δv quadrature out of the step-size control
+    (only where it does not feed back, ``dv_feeds_back``): |u| has a kink wherever λ_v passes near zero
+    (every B arc), which the control resolves with 10-15 rejected steps; a Newton iterate whose Δv is not
+    used need not pay them. The other components keep the same RMS tolerance."""
+    n_ctrl = K.N_BASE if exact_dv else K.N_BASE - 1    # components under the error control
+    atol_base = np.ascontiguousarray(atol13, dtype=np.float64)
+    if not exact_dv:
+        atol_base = atol_base.copy()
+        atol_base[K.IDX_DV] = 1e30
     if with_stm:
         y0 = np.zeros(K.N_STM)
         for j in range(K.N_UNKNOWN):
             y0[K.N_BASE + 12 * j + 6 + j] = 1.0  # ∂λ(t0)/∂λ_j(t0) = e_j
+        factor = np.sqrt(n_ctrl / K.N_STM)       # the RMS error norm counts every component
         atol = np.full(K.N_STM, 1e30)
-        atol[: K.N_BASE] = atol13 * STM_TOL_FACTOR
-        rt = rtol * STM_TOL_FACTOR
+        atol[: K.N_BASE] = atol_base * factor
         rhs = K.state_costate_stm_rhs
     else:
         y0 = np.zeros(K.N_BASE)
-        atol = np.ascontiguousarray(atol13, dtype=np.float64)
-        rt = rtol
+        factor = np.sqrt(n_ctrl / K.N_BASE)
+        atol = atol_base * factor if not exact_dv else atol_base
         rhs = K.state_costate_rhs
+    rt = rtol * factor
     y0[0:6] = x0
     y0[6:12] = lam0
     t_out = np.ascontiguousarray(t_out, dtype=np.float64)
     # dop853_h takes the rhs as a typed function pointer (RHS_SIG): no specialization on our rhs is
     # compiled into (and cached with) the integrator; function_pointer resolves its address once
     r = itg.dop853_h(itg.function_pointer(rhs), itg.function_pointer(itg.no_events), m, float(t0), y0, float(t1),
-                     t_out, rt, atol, 0.0, 0, _NO_EVENTS[0], _NO_EVENTS[1], max_steps, 0.0)
-    y_out, n_out, _et, _ek, _ey, _ne, status, nsteps, nfev, _tf, y_final, _h = r
+                     t_out, rt, atol, 0.0, 0, _NO_EVENTS[0], _NO_EVENTS[1], max_steps, min(float(h0), t1 - t0))
+    y_out, n_out, _et, _ek, _ey, _ne, status, nsteps, nfev, _tf, y_final, h_next = r
     return Integration(t_out[:n_out], np.ascontiguousarray(y_out[:n_out, : K.N_BASE]), y_final.copy(), int(nsteps),
-                       int(nfev), int(status))
+                       int(nfev), int(status), float(h_next), exact_dv)
 
 
 def converges_next(history: list[float]) -> bool:
@@ -99,7 +120,8 @@ def converges_next(history: list[float]) -> bool:
 
 
 def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
-              max_iterations: int, rtol: float, atol13: np.ndarray, final_jacobian: bool = False) -> ArcSolution:
+              max_iterations: int, rtol: float, atol13: np.ndarray, final_jacobian: bool = False,
+              h0: float = 0.0) -> ArcSolution:
     """Newton on problem.residual(z) = 0 for one arc; see the module docstring.
 
     With the ``stm`` solver, an iterate forecast to converge (``converges_next``) is integrated without
@@ -108,19 +130,29 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     columns on every iterate (for callers that use the converged arc's Jacobian). Only an iterate
     forecast to converge, or a nonzero first guess (a warm start), is sampled at ``t_out`` (dense
     output: 3 more evaluations per step); an accepted arc without its samples is integrated once
-    more with them."""
+    more with them.
+
+    Only a sampled iterate (or any, when Δv feeds back: ``dv_feeds_back``) integrates Δv to the tolerance: the
+    Newton residuals never read it, and the accepted arc is always a sampled integration when samples are asked
+    for (with ``t_out`` empty, the accepted run's Δv is exact only if it feeds back). Each integration after the
+    first starts at the previous one's mean step; ``h0`` is the first one's (0: automatic)."""
     wall = time.perf_counter()
     z = problem.guess()
     history: list[float] = []
     n_int = steps = nfev = 0
     use_stm = solver == "stm"
+    dv_coupled = dv_feeds_back(m[5])
+    h_start = h0
 
     def run(zz, stm, samples=True):
-        nonlocal n_int, steps, nfev
-        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out if samples else t_out[:0], stm, rtol, atol13)
+        nonlocal n_int, steps, nfev, h_start
+        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out if samples else t_out[:0], stm, rtol, atol13,
+                        h0=h_start, exact_dv=dv_coupled or (samples and len(t_out) > 0))
         n_int += 1
         steps += res.steps
         nfev += res.rhs_evaluations
+        if res.ok and res.steps > 0:
+            h_start = (t1 - t0) / res.steps     # the next integration of the arc starts at its mean step
         return res
 
     cur = run(z, use_stm, samples=bool(np.any(z)))  # a warm start may be accepted as it is
@@ -172,7 +204,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         if not np.isfinite(history[-1]):
             break
     converged = history[-1] <= 1.0
-    if len(cur.t_out) < len(t_out) and cur.ok:  # the accepted arc was integrated without its samples
+    if len(cur.t_out) < len(t_out) and cur.ok:  # the accepted arc was integrated without its samples (or Δv)
         cur = run(z, use_stm and final_jacobian)
     msg = "" if converged else (
         f"not converged after {iterations} iterations: scaled residual {history[-1]:.3g} (tolerance 1)"

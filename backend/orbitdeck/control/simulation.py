@@ -237,8 +237,10 @@ def _dense_stats(td, yd, F, cp, veh: Vehicle, phi) -> dict:
 
 
 def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarray, t_query: np.ndarray,
-                   tau: float, lqr: bool, guess):
-    """One arc's two-point problem solved (the controller the segment names) → (solution, problem)."""
+                   tau: float, lqr: bool, guess, h0: float = 0.0):
+    """One arc's two-point problem solved (the controller the segment names) → (solution, problem).
+
+    ``h0``: the first trial step of the arc's first integration (the previous arc's mean step; 0: automatic)."""
     if seg.controller == "A":
         problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2, guess)
     elif settings.terminal_target in ("plane", "controllable", "coast"):
@@ -253,15 +255,15 @@ def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarra
     if lqr:
         sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_query, settings)
     elif isinstance(problem, ControllerBPlane):
-        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings)
+        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0)
     elif isinstance(problem, ControllerBFull):
-        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings)
+        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0)
     elif cp[C.CP_BANG_EPS] > 0:
         sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_query, settings, tau)
         problem = sol.extra["problem"]
     else:
         sol = solve_arc(problem, m, t, seg.horizon_s, x, t_query, settings.solver, settings.max_iterations,
-                        settings.rtol, atol_vector(settings, cp))
+                        settings.rtol, atol_vector(settings, cp), h0=h0)
     return sol, problem
 
 
@@ -301,6 +303,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
     ts, ys, us, ms, arcs = [], [], [], [], []
     status, exhausted_at = "succeeded", None
     last_lam0: dict[str, np.ndarray] = {}      # warm start: the last converged λ(t0) of each A mode
+    h_hint = 0.0                               # first trial step of the next arc's first integration [s]
     while t < t_end - 1e-9:
         seg = sched.next_segment(t, x)
         cp = _arc_params(settings, seg, mass)
@@ -320,7 +323,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             cp[PW_BAT_UNTIL_S] = t            # at the reserve: the battery no longer runs the thrusters
         refits = 0
         while True:
-            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess)
+            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess, h_hint)
             if battery is None or cp[C.CP_POWER_1AU] <= 0.0 or not sol.run.ok or refits >= BATTERY_REFITS:
                 break
             rd = sol.run.y_out[np.isin(sol.run.t_out, t_dense)]
@@ -332,6 +335,8 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             cp[PW_BAT_UNTIL_S] = tr.reserve_reached_s
             refits += 1
         run = sol.run
+        if run.ok and run.steps > 0:
+            h_hint = (seg.horizon_s - t) / run.steps     # the next arc's first integration starts at this step
         run_t, rows = run.t_out, run.y_out
         complete = len(run_t) == len(t_query)
         truncated = seg.horizon_s > seg.t1_s + 1e-9   # only the last segment: t1 = t_end
