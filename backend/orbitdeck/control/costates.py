@@ -14,7 +14,7 @@ the power, ∫|u| c_ref/c dt: the mass variable, ``control.power``).
 With the variational equations (``state_costate_stm_rhs``) 12×6 more entries follow: the
 columns Φ_j = ∂y[0:12]/∂λ_j(t0), stored column after column. Their equations linearize the
 system above; ∂/∂x of A_rᵀλ_v (a third derivative of the potential) is taken for the central
-term only, and ∂²L/∂x² by central differences of the analytic gradient. These Φ serve as the
+term only, and ∂²L/∂x² is analytic (``cost_hessian``). These Φ serve as the
 Newton Jacobian only: a less exact Jacobian costs iterations, never accuracy (the residual is
 always that of the full nonlinear integration).
 """
@@ -34,6 +34,7 @@ from orbitdeck.control.cost import (
     optimal_control_capped,
     state_cost_and_gradient,
 )
+from orbitdeck.control.cost_hessian import state_cost_hessian
 from orbitdeck.control.power import cap_now, mass_rate_factor
 from orbitdeck.physics.dynamics import (
     PF_MU_EARTH,
@@ -127,29 +128,6 @@ def state_costate_rhs(t, y, m, out):
 
 
 @nb.njit(cache=True)
-def cost_hessian_fd(t, x, cp, H):
-    """∂²L/∂x² (6×6) by central differences of the analytic gradient (steps 1 m, 1 mm/s)."""
-    xp = np.empty(6)
-    gp = np.empty(6)
-    gm = np.empty(6)
-    for k in range(6):
-        h = 1e-3 if k < 3 else 1e-6
-        for i in range(6):
-            xp[i] = x[i]
-        xp[k] = x[k] + h
-        state_cost_and_gradient(t, xp, cp, gp)
-        xp[k] = x[k] - h
-        state_cost_and_gradient(t, xp, cp, gm)
-        for i in range(6):
-            H[i, k] = (gp[i] - gm[i]) / (2.0 * h)
-    for i in range(6):  # symmetrize
-        for k in range(i + 1, 6):
-            s = 0.5 * (H[i, k] + H[k, i])
-            H[i, k] = s
-            H[k, i] = s
-
-
-@nb.njit(cache=True)
 def _central_third_derivative(r, lam, mu, T):
     """T = ∂(∇∇(μ/r)·λ)/∂r, the central-field part of ∂(A_rᵀλ_v)/∂r (symmetric 3×3)."""
     x2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2]
@@ -174,7 +152,7 @@ def state_costate_stm_rhs(t, y, m, out):
     g = np.empty(6)
     _base_rhs(t, y, m, out, a, Ar, Av, u, g)
     H = np.empty((6, 6))
-    cost_hessian_fd(t, y[0:6], cp, H)
+    state_cost_hessian(t, y[0:6], cp, H)
     T = np.empty((3, 3))
     _central_third_derivative(y[0:3], y[9:12], cp[CP_MU], T)
     D = np.empty((3, 3))

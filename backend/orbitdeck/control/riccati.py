@@ -33,7 +33,8 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from orbitdeck.control import cost as C
-from orbitdeck.control.costates import _dynamics_and_partials, cost_hessian_fd
+from orbitdeck.control.cost_hessian import state_cost_hessian
+from orbitdeck.control.costates import _dynamics_and_partials
 from orbitdeck.control.power import cap_now, mass_rate_factor
 
 _I3 = np.eye(3)
@@ -54,7 +55,7 @@ def _lin(t, x, m, cp):
     g = np.empty(6)
     C.state_cost_and_gradient(t, np.ascontiguousarray(x), cp, g)
     Q = np.empty((6, 6))
-    cost_hessian_fd(t, np.ascontiguousarray(x), cp, Q)
+    state_cost_hessian(t, np.ascontiguousarray(x), cp, Q)
     return a, A, g, Q
 
 
