@@ -294,7 +294,7 @@ def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, setting
                                 frame=path.frame(s1), relax=1.0 if final else HOMOTOPY_RELAX)
         state["step"] = step
         return solve_arc(step, m, t0, t1, x0, t_out if (final or capped) else t_out[:0], settings.solver,
-                         settings.max_iterations, settings.rtol, atol, final_jacobian=True)
+                         settings.max_iterations, settings.rtol, atol, final_jacobian=True, need_dv=final or capped)
 
     def tangent(s1, sol):   # predictor dz/ds = −J⁻¹ ∂F/∂s from the variational equations
         state["slope"] = np.zeros(6 + problem.k)

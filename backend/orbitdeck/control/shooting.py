@@ -10,7 +10,7 @@ conditions; F is built by the controller, see ``controllers``):
 - ``stm``: the same Newton step with ∂F/∂z from the variational equations integrated along
   (``costates.state_costate_stm_rhs``), one 85-D integration per iteration, with step halving
   when a full step would increase the residual; an iterate forecast to converge is integrated
-  13-D only (its Jacobian is not needed).
+  13-D only (its Jacobian is not needed); without a thrust cap, chord steps (``solve_arc``).
 
 Every residual is scaled by its tolerance, so convergence means ‖F‖∞ ≤ 1. An arc that does not
 converge in ``max_iterations`` returns ``converged = False`` with its residual history; callers
@@ -109,6 +109,9 @@ def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: 
                        int(nfev), int(status), float(h_next), exact_dv)
 
 
+CHORD_MIN_REDUCTION = 1e-2   # a chord step must cut the residual this much, else the Jacobian is refreshed
+
+
 def converges_next(history: list[float]) -> bool:
     """Whether the next Newton iterate is expected to meet the tolerance (scaled residual ≤ 1): the
     last reduction ratio q applied as q^1.5 (between a repeated linear rate, q, and quadratic
@@ -121,7 +124,7 @@ def converges_next(history: list[float]) -> bool:
 
 def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
               max_iterations: int, rtol: float, atol13: np.ndarray, final_jacobian: bool = False,
-              h0: float = 0.0) -> ArcSolution:
+              h0: float = 0.0, need_dv: bool = True) -> ArcSolution:
     """Newton on problem.residual(z) = 0 for one arc; see the module docstring.
 
     With the ``stm`` solver, an iterate forecast to converge (``converges_next``) is integrated without
@@ -132,10 +135,19 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     output: 3 more evaluations per step); an accepted arc without its samples is integrated once
     more with them.
 
+    Where Δv does not feed back (no thrust cap: the problem is smooth and mildly nonlinear, Newton's first
+    step cuts the residual by 1e-4 on the thesis' arcs) the ``stm`` solver takes chord steps: the Jacobian of
+    the last integration with columns (at its z, with the current residual scaling) serves the following
+    iterates, which are integrated 13-D only, until a step cuts the residual by less than
+    ``CHORD_MIN_REDUCTION`` (then the columns are integrated at the new iterate). The converged arc is the same
+    to the tolerance; a chord step converges nearly as fast as Newton's there (the Jacobian changes by the same
+    1e-4 over the step).
+
     Only a sampled iterate (or any, when Δv feeds back: ``dv_feeds_back``) integrates Δv to the tolerance: the
     Newton residuals never read it, and the accepted arc is always a sampled integration when samples are asked
-    for (with ``t_out`` empty, the accepted run's Δv is exact only if it feeds back). Each integration after the
-    first starts at the previous one's mean step; ``h0`` is the first one's (0: automatic)."""
+    for. With ``t_out`` empty every iterate integrates it, unless ``need_dv`` is False (a continuation's
+    intermediate target). Each integration after the first starts at the previous one's mean step; ``h0`` is the
+    first one's (0: automatic)."""
     wall = time.perf_counter()
     z = problem.guess()
     history: list[float] = []
@@ -147,7 +159,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     def run(zz, stm, samples=True):
         nonlocal n_int, steps, nfev, h_start
         res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out if samples else t_out[:0], stm, rtol, atol13,
-                        h0=h_start, exact_dv=dv_coupled or (samples and len(t_out) > 0))
+                        h0=h_start, exact_dv=dv_coupled or (need_dv and (samples or len(t_out) == 0)))
         n_int += 1
         steps += res.steps
         nfev += res.rhs_evaluations
@@ -162,14 +174,18 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     F = problem.residual(cur, z)
     history.append(float(np.max(np.abs(F))))
     iterations = 0
+    chord = use_stm and not final_jacobian and not dv_coupled
+    jac_run, jac_z, stale = None, z, True      # the integration (with columns) the Jacobian comes from, and its z
     while history[-1] > 1.0 and iterations < max_iterations:
-        if use_stm and cur.y_final.size == K.N_BASE:  # forecast missed: the Jacobian at z after all
-            cur = run(z, True, samples=False)
-            if not cur.ok:
-                break
-            F = problem.residual(cur, z)
+        if use_stm and stale:
+            if cur.y_final.size == K.N_BASE:  # forecast missed or chord too slow: the Jacobian at z after all
+                cur = run(z, True, samples=False)
+                if not cur.ok:
+                    break
+                F = problem.residual(cur, z)
+            jac_run, jac_z, stale = cur, z, not chord
         if use_stm:
-            J = problem.jacobian(cur, z)
+            J = problem.jacobian(jac_run, jac_z)   # with the current residual scaling
         else:
             J = np.empty((F.size, z.size))
             steps_fd = problem.fd_steps(z)
@@ -186,7 +202,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         alpha = 1.0
         base = float(np.linalg.norm(F))
         final_next = converges_next(history)
-        stm_next = use_stm and (final_jacobian or not final_next)
+        stm_next = use_stm and (final_jacobian or not (final_next or chord))
         for _halving in range(6 if use_stm else 1):
             z_try = z + alpha * dz
             nxt = run(z_try, stm_next, samples=final_next)
@@ -203,6 +219,10 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         history.append(float(np.max(np.abs(F))))
         if not np.isfinite(history[-1]):
             break
+        if chord and history[-1] > CHORD_MIN_REDUCTION * history[-2]:
+            stale = True      # the chord step contracted too little: a fresh Jacobian at the new iterate
+        elif use_stm and not chord:
+            stale = True
     converged = history[-1] <= 1.0
     if len(cur.t_out) < len(t_out) and cur.ok:  # the accepted arc was integrated without its samples (or Δv)
         cur = run(z, use_stm and final_jacobian)
