@@ -118,3 +118,25 @@ def test_b_window_cut_by_the_run_end_keeps_its_window_horizon():
     assert cut.mode == "B" and cut.t1_s == pytest.approx(t_stop)
     assert cut.horizon_s == pytest.approx(b.t1_s, rel=1e-9)
     assert all(s.horizon_s == s.t1_s for s in segs if s.mode != "B")
+
+
+def test_orbit_angles_match_cartesian_to_elements():
+    """The scheduler's scalar element conversion against physics.elements on random, equatorial and circular states."""
+    from orbitdeck.control.scheduler import orbit_angles
+    from orbitdeck.physics.elements import cartesian_to_elements
+
+    rng = np.random.default_rng(7)
+    states = [_kepler_state(t, argp=rng.uniform(0, 2 * pi), nu0=rng.uniform(0, 2 * pi), inc=rng.uniform(0.1, 3.0))
+              for t in rng.uniform(0, 1e5, 20)]
+    r, v = elements_to_cartesian(A, 0.0, 0.0, 0.0, 0.0, 1.0, MU)            # circular equatorial
+    states.append(np.concatenate([np.ravel(r), np.ravel(v)]))
+    r, v = elements_to_cartesian(A, 0.01, radians(30.0), 1.0, 0.0, 2.0, MU)   # periapsis at the node
+    states.append(np.concatenate([np.ravel(r), np.ravel(v)]))
+    for x in states:
+        vi = np.array([x[3] - WM * x[1], x[4] + WM * x[0], x[5]])
+        ref = [float(q) for q in cartesian_to_elements(x[:3], vi, MU)]
+        got = orbit_angles(x, MU, WM)
+        assert got[0] == pytest.approx(ref[0], rel=1e-13)
+        assert got[1] == pytest.approx(ref[1], rel=1e-9, abs=1e-13)
+        for g, q in zip(got[2:], ref[2:]):   # angles, compared on the circle
+            assert abs((g - q + pi) % (2 * pi) - pi) < 1e-9

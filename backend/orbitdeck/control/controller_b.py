@@ -24,7 +24,8 @@ from orbitdeck.control import cost as C
 from orbitdeck.control.arc_problem import FD_U_KMS2, CostateUnknowns, Tally, _CostateTolerance, _lam_scale, _stm_columns, atol_vector
 from orbitdeck.control.costates import N_BASE as K_N_BASE
 from orbitdeck.control.shooting import ArcSolution, integrate, solve_arc
-from orbitdeck.physics.elements import cartesian_to_elements, elements_to_cartesian
+from orbitdeck.control.scheduler import orbit_angles
+from orbitdeck.physics.elements import elements_to_cartesian
 
 
 def sun_synchronous_plane(t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -40,9 +41,7 @@ def sun_synchronous_plane(t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndar
 def full_state_target(t: float, x_nat: np.ndarray, cp: np.ndarray, mu: float) -> np.ndarray:
     """x_nat with its (inertial-velocity) inclination and node replaced by the reference ones."""
     wm = cp[C.CP_WM]
-    r = x_nat[:3]
-    v_in = np.array([x_nat[3] - wm * r[1], x_nat[4] + wm * r[0], x_nat[5]])
-    a, e, _i, _raan, argp, nu = (float(q) for q in cartesian_to_elements(r, v_in, mu))
+    a, e, _i, _raan, argp, nu = orbit_angles(x_nat, mu, wm)
     ci = cp[C.CP_COSI_REF]
     i_ref = float(np.arccos(np.clip(ci, -1, 1)))
     beta = C.reference_node_rotating(t, cp)
@@ -54,8 +53,9 @@ def full_state_target(t: float, x_nat: np.ndarray, cp: np.ndarray, mu: float) ->
 def _inertial_normal(x: np.ndarray, wm: float) -> np.ndarray:
     """ĥ = r × v_inertial / |…| of a rotating-frame state (rotating axes)."""
     r = x[:3]
-    h = np.cross(r, [x[3] - wm * r[1], x[4] + wm * r[0], x[5]])
-    return h / np.linalg.norm(h)
+    wx, wy, wz = x[3] - wm * r[1], x[4] + wm * r[0], x[5]
+    h = np.array([r[1] * wz - r[2] * wy, r[2] * wx - r[0] * wz, r[0] * wy - r[1] * wx])
+    return h / sqrt(h @ h)
 
 
 def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:

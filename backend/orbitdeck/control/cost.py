@@ -396,7 +396,8 @@ def plane_angles(x: np.ndarray, omega_m: float, inertial_h: bool) -> tuple[np.nd
     if inertial_h:
         v[:, 0] -= omega_m * r[:, 1]
         v[:, 1] += omega_m * r[:, 0]
-    h = np.cross(r, v)
-    inc = np.arccos(np.clip(h[:, 2] / np.linalg.norm(h, axis=1), -1.0, 1.0))
+    h = np.column_stack([r[:, 1] * v[:, 2] - r[:, 2] * v[:, 1], r[:, 2] * v[:, 0] - r[:, 0] * v[:, 2],
+                         r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0]])
+    inc = np.arccos(np.clip(h[:, 2] / np.sqrt(np.einsum("ij,ij->i", h, h)), -1.0, 1.0))
     node = np.arctan2(h[:, 0], -h[:, 1])
     return inc, node

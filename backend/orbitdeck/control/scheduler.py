@@ -24,15 +24,15 @@ crossing; ``moved`` lists every such window (the result's ``b_windows_moved``).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from math import asin, atan2, cos, pi, sin, sqrt
+from math import asin, atan2, cos, hypot, pi, sin, sqrt
 
 import numpy as np
 
-from orbitdeck.physics.elements import cartesian_to_elements
 
 TWO_PI = 2.0 * pi
 EDGE_TOL_RAD = np.radians(0.25)   # a state this close to a window edge counts as at the edge
 MIN_SEGMENT_S = 1.0
+_EPS = 1e-12                      # equatorial / circular thresholds of physics.elements
 
 
 @dataclass(frozen=True)
@@ -74,10 +74,30 @@ def a_mode_label(w1: float, w2: float) -> str:
 
 
 def orbit_angles(x_rot: np.ndarray, mu: float, omega_m: float):
-    """Osculating inertial elements (a, e, i, Ω, ω, ν) of a rotating-frame state (same axes)."""
-    r = np.asarray(x_rot[:3], dtype=float)
-    v = np.array([x_rot[3] - omega_m * x_rot[1], x_rot[4] + omega_m * x_rot[0], x_rot[5]])
-    return tuple(float(q) for q in cartesian_to_elements(r, v, mu))
+    """Osculating inertial elements (a, e, i, Ω, ω, ν) of a rotating-frame state (same axes).
+
+    ``physics.elements.cartesian_to_elements`` (eqs A.13-A.21, its conventions for equatorial and circular
+    orbits) written out for one state in float arithmetic: called once per arc, where numpy's per-call cost
+    on 3-vectors (≈0.1 ms) was 5 % of a 50-day run (tests/control/test_scheduler.py compares the two)."""
+    rx, ry, rz = float(x_rot[0]), float(x_rot[1]), float(x_rot[2])
+    vx, vy, vz = float(x_rot[3]) - omega_m * ry, float(x_rot[4]) + omega_m * rx, float(x_rot[5])
+    rn = sqrt(rx * rx + ry * ry + rz * rz)
+    v2 = vx * vx + vy * vy + vz * vz
+    rv = rx * vx + ry * vy + rz * vz
+    hx, hy, hz = ry * vz - rz * vy, rz * vx - rx * vz, rx * vy - ry * vx
+    hn = sqrt(hx * hx + hy * hy + hz * hz)
+    a = mu * rn / (2.0 * mu - rn * v2)
+    c1 = v2 - mu / rn
+    ex, ey, ez = (c1 * rx - rv * vx) / mu, (c1 * ry - rv * vy) / mu, (c1 * rz - rv * vz) / mu
+    e = sqrt(ex * ex + ey * ey + ez * ez)
+    hxy = hypot(hx, hy)
+    inc = atan2(hxy, hz)
+    raan = 0.0 if hxy < _EPS * hn else atan2(hx, -hy)
+    cO, sO = cos(raan), sin(raan)
+    qx, qy, qz = -hz / hn * sO, hz / hn * cO, (hx * sO - hy * cO) / hn    # q̂ = ĥ × p̂, p̂ = (cos Ω, sin Ω, 0)
+    u = atan2(rx * qx + ry * qy + rz * qz, rx * cO + ry * sO)
+    argp = 0.0 if e < _EPS else atan2(ex * qx + ey * qy + ez * qz, ex * cO + ey * sO)
+    return a, e, inc, raan % TWO_PI, argp % TWO_PI, (u - argp) % TWO_PI
 
 
 def _mean_anomaly(nu: float, e: float) -> float:
@@ -162,7 +182,8 @@ class Scheduler:
             wins += [(th, pi - th), (pi + th, TWO_PI - th)]
         return wins
 
-    def next_segment(self, t: float, x_rot: np.ndarray) -> Segment:
+    def next_segment(self, t: float, x_rot: np.ndarray, elements=None) -> Segment:
+        """The segment from t; ``elements``: ``orbit_angles`` of x_rot when the caller has them already."""
         s = self.s
         t_end = self.t_end
         if s.initial_correction_s is not None and t < self.t_start + s.initial_correction_s - MIN_SEGMENT_S:
@@ -175,7 +196,7 @@ class Scheduler:
         if s.mode != "scheduled":
             t1 = t_end if s.arc_s is None else min(t_end, t + s.arc_s)
             return Segment(t, t1, "A", a_mode_label(w1, w2), w1, w2, s.mode)
-        el = orbit_angles(x_rot, s.mu, s.omega_m_rad_s)
+        el = orbit_angles(x_rot, s.mu, s.omega_m_rad_s) if elements is None else elements
         inc, argp, nu = el[2], el[4], el[5]
         theta = (argp + nu) % TWO_PI
         wins = self.b_windows(w1, w2, inc)

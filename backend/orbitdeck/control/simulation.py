@@ -155,6 +155,13 @@ def dense_grid(t0: float, t1: float) -> np.ndarray:
     return np.linspace(t0, t1, n + 1)
 
 
+def _members(grid: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Mask of the entries of the sorted ``grid`` that are in ``values`` (each value is one of them)."""
+    mask = np.zeros(len(grid), dtype=bool)
+    mask[np.searchsorted(grid, values)] = True
+    return mask
+
+
 def refined_peak(t: np.ndarray, f: np.ndarray) -> tuple[float, float]:
     """Largest value of a densely sampled smooth f: the parabola through the top sample and its neighbours."""
     k = int(np.argmax(f))
@@ -305,11 +312,11 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
     last_lam0: dict[str, np.ndarray] = {}      # warm start: the last converged λ(t0) of each A mode
     h_hint = 0.0                               # first trial step of the next arc's first integration [s]
     while t < t_end - 1e-9:
-        seg = sched.next_segment(t, x)
+        elements = orbit_angles(x, mu, settings.cp[C.CP_WM])
+        seg = sched.next_segment(t, x, elements)
         cp = _arc_params(settings, seg, mass)
         m = (pf, pi, grav, eph, rot, cp)
-        a_osc = orbit_angles(x, mu, settings.cp[C.CP_WM])[0]
-        tau = sqrt(abs(a_osc) ** 3 / mu)
+        tau = sqrt(abs(elements[0]) ** 3 / mu)
         lqr = settings.solver == "receding-lqr" and seg.controller == "A"
         guess = last_lam0.get(seg.mode) if (settings.warm_start and seg.controller == "A") else None
         last = seg.t1_s >= t_end - 1e-9
@@ -319,6 +326,8 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         t_out_seg = t_out[sel]
         t_dense = dense_grid(t, seg.t1_s)
         t_query = np.union1d(t_out_seg, t_dense)
+        is_out = _members(t_query, t_out_seg)      # which query times are output samples, which dense ones
+        is_dense = _members(t_query, t_dense)
         if battery is not None and energy_Wh <= battery["soc_min"] * battery["capacity_Wh"]:
             cp[PW_BAT_UNTIL_S] = t            # at the reserve: the battery no longer runs the thrusters
         refits = 0
@@ -326,8 +335,8 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess, h_hint)
             if battery is None or cp[C.CP_POWER_1AU] <= 0.0 or not sol.run.ok or refits >= BATTERY_REFITS:
                 break
-            rd = sol.run.y_out[np.isin(sol.run.t_out, t_dense)]
-            td_try = sol.run.t_out[np.isin(sol.run.t_out, t_dense)]
+            sel_d = is_dense[: len(sol.run.t_out)]
+            rd, td_try = sol.run.y_out[sel_d], sol.run.t_out[sel_d]
             pw_try = law_with_power(rd[:, 9:12], cp, rd[:, 12], td_try, rd[:, :6], m)[2]
             tr = _battery_track(veh, td_try, pw_try, energy_Wh)
             if tr is None or tr.reserve_reached_s is None or tr.reserve_reached_s >= cp[PW_BAT_UNTIL_S] - 1e-3:
@@ -342,8 +351,8 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
         truncated = seg.horizon_s > seg.t1_s + 1e-9   # only the last segment: t1 = t_end
         y_end = rows[-1].copy() if (truncated and complete) else run.y_final[:13].copy()
         lam0 = problem.lam0(sol.z)
-        out_mask = np.isin(run_t, t_out_seg)
-        dense_mask = np.isin(run_t, t_dense)
+        out_mask = is_out[: len(run_t)].copy()     # the run's samples are the first of t_query
+        dense_mask = is_dense[: len(run_t)]
         td, yd = run_t[dense_mask], rows[dense_mask]
         # tank: the arc empties it where its Δv reaches c ln(m_arc/m_dry)
         arc_end_t = seg.t1_s
