@@ -99,23 +99,24 @@ def _plane_h_hessian(t, hx, hy, hz, cp, Hh):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _plane_hessian_rw(t, r, w, cp, H):
-    """∂²L/∂(r, w)² (6×6) of the plane terms, w the velocity h is built from."""
+def _plane_hessian_rw(t, r, w, cp, H, work):
+    """∂²L/∂(r, w)² (6×6) of the plane terms, w the velocity h is built from (``work``: 45 floats of scratch)."""
     hx = r[1] * w[2] - r[2] * w[1]
     hy = r[2] * w[0] - r[0] * w[2]
     hz = r[0] * w[1] - r[1] * w[0]
     _L, gx, gy, gz = plane_cost_and_gh(t, hx, hy, hz, cp)
-    Hh = np.empty((3, 3))
+    Hh = work[0:9].reshape((3, 3))
     _plane_h_hessian(t, hx, hy, hz, cp, Hh)
     # J_h = [−[w]×, [r]×]: dh = dr × w + r × dw
-    J = np.zeros((3, 6))
+    J = work[9:27].reshape((3, 6))
+    J[:, :] = 0.0
     J[0, 1], J[0, 2] = w[2], -w[1]
     J[1, 0], J[1, 2] = -w[2], w[0]
     J[2, 0], J[2, 1] = w[1], -w[0]
     J[0, 4], J[0, 5] = -r[2], r[1]
     J[1, 3], J[1, 5] = r[2], -r[0]
     J[2, 3], J[2, 4] = -r[1], r[0]
-    HJ = np.empty((3, 6))
+    HJ = work[27:45].reshape((3, 6))
     for i in range(3):
         for k in range(6):
             HJ[i, k] = Hh[i, 0] * J[0, k] + Hh[i, 1] * J[1, k] + Hh[i, 2] * J[2, k]
@@ -131,8 +132,9 @@ def _plane_hessian_rw(t, r, w, cp, H):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _inplane_hessian_rv(t, r, vi, cp, H):
-    """∂²L/∂(r, v_i)² (6×6) of the in-plane terms (``cost._inplane_cost_and_grad``), v_i the inertial velocity."""
+def _inplane_hessian_rv(t, r, vi, cp, H, work):
+    """∂²L/∂(r, v_i)² (6×6) of the in-plane terms (``cost._inplane_cost_and_grad``), v_i the inertial velocity
+    (``work``: 27 floats of scratch)."""
     for i in range(6):
         for j in range(6):
             H[i, j] = 0.0
@@ -148,7 +150,7 @@ def _inplane_hessian_rv(t, r, vi, cp, H):
         s = 2.0 / rn - v2 / mu
         a = 1.0 / s
         da = (a - ar) / ar
-        gs = np.empty(6)
+        gs = work[0:6]
         for i in range(3):
             gs[i] = -2.0 * r[i] / r3
             gs[3 + i] = -2.0 * vi[i] / mu
@@ -169,12 +171,12 @@ def _inplane_hessian_rv(t, r, vi, cp, H):
                 cp[CP_EX_REF + 2])
         rv = r[0] * vi[0] + r[1] * vi[1] + r[2] * vi[2]
         c1 = v2 - mu / rn
-        de = np.empty(3)
+        de = work[6:9]
         for i in range(3):
             de[i] = (c1 * r[i] - rv * vi[i]) / mu - eref[i]
         A = de[0] * r[0] + de[1] * r[1] + de[2] * r[2]
         Bv = de[0] * vi[0] + de[1] * vi[1] + de[2] * vi[2]
-        Je = np.empty((3, 6))   # ∂e/∂(r, v_i)
+        Je = work[9:27].reshape((3, 6))   # ∂e/∂(r, v_i)
         for i in range(3):
             for j in range(3):
                 dij = 1.0 if i == j else 0.0
@@ -197,10 +199,9 @@ def _inplane_hessian_rv(t, r, vi, cp, H):
 
 
 @nb.njit(cache=True, nogil=True, inline="always")
-def _add_mapped(Hw, wm, H):
-    """H += Pᵀ Hw P with P = [[I, 0], [Ω, I]], Ω = ω_m [ẑ]× (w = v + Ω r)."""
+def _add_mapped(Hw, wm, H, Q):
+    """H += Pᵀ Hw P with P = [[I, 0], [Ω, I]], Ω = ω_m [ẑ]× (w = v + Ω r); Q: 6×6 scratch."""
     # Q = Hw P: column block r gets Hw[:, w] Ω; Ω has Ω[0,1] = −ω, Ω[1,0] = ω
-    Q = np.empty((6, 6))
     for i in range(6):
         Q[i, 0] = Hw[i, 0] + wm * Hw[i, 4]
         Q[i, 1] = Hw[i, 1] - wm * Hw[i, 3]
@@ -219,20 +220,25 @@ def state_cost_hessian(t, x, cp, H):
     for i in range(6):
         for j in range(6):
             H[i, j] = 0.0
+    plane = cp[CP_W1] != 0.0 or cp[CP_W2] != 0.0
+    inplane = cp[CP_WA] != 0.0 or cp[CP_WE] != 0.0
+    if not (plane or inplane):
+        return
     wm = cp[CP_WM]
     r = x[0:3]
-    Hw = np.empty((6, 6))
-    if cp[CP_W1] != 0.0 or cp[CP_W2] != 0.0:
-        w = np.empty(3)
+    work = np.empty(120)                 # one allocation: Hw, Q, w and the terms' scratch
+    Hw = work[0:36].reshape((6, 6))
+    Q = work[36:72].reshape((6, 6))
+    w = work[72:75]
+    if plane:
         w[0], w[1], w[2] = x[3], x[4], x[5]
         inertial = cp[CP_HFRAME] > 0.5
         if inertial:
             w[0] -= wm * x[1]
             w[1] += wm * x[0]
-        _plane_hessian_rw(t, r, w, cp, Hw)
-        _add_mapped(Hw, wm if inertial else 0.0, H)
-    if cp[CP_WA] != 0.0 or cp[CP_WE] != 0.0:
-        vi = np.empty(3)
-        vi[0], vi[1], vi[2] = x[3] - wm * x[1], x[4] + wm * x[0], x[5]
-        _inplane_hessian_rv(t, r, vi, cp, Hw)
-        _add_mapped(Hw, wm, H)
+        _plane_hessian_rw(t, r, w, cp, Hw, work[75:120])
+        _add_mapped(Hw, wm if inertial else 0.0, H, Q)
+    if inplane:
+        w[0], w[1], w[2] = x[3] - wm * x[1], x[4] + wm * x[0], x[5]
+        _inplane_hessian_rv(t, r, w, cp, Hw, work[75:102])
+        _add_mapped(Hw, wm, H, Q)

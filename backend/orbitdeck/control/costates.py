@@ -116,14 +116,16 @@ def _base_rhs(t, y, m, out, a, Ar, Av, u, g):
     out[IDX_DV] = un * mass_rate_factor(un, y[IDX_DV], cp)   # |u| (c_ref/c: the Isp of the operating point)
 
 
+@nb.njit(cache=True, inline="always")
+def _scratch(work):
+    """a (3), A_r, A_v (3×3), u (3), g (6) as views of one allocation of 30 floats."""
+    return (work[0:3], work[3:12].reshape((3, 3)), work[12:21].reshape((3, 3)), work[21:24], work[24:30])
+
+
 @nb.njit(RHS_SIG, cache=True)
 def state_costate_rhs(t, y, m, out):
     """The 13-D system: state, costates (eq 4.32) and the Δv quadrature."""
-    a = np.empty(3)
-    Ar = np.empty((3, 3))
-    Av = np.empty((3, 3))
-    u = np.empty(3)
-    g = np.empty(6)
+    a, Ar, Av, u, g = _scratch(np.empty(30))
     _base_rhs(t, y, m, out, a, Ar, Av, u, g)
 
 
@@ -145,19 +147,16 @@ def _central_third_derivative(r, lam, mu, T):
 def state_costate_stm_rhs(t, y, m, out):
     """The 13-D system plus the 12×6 variational columns ∂y/∂λ(t0) (Newton Jacobian)."""
     cp = m[5]
-    a = np.empty(3)
-    Ar = np.empty((3, 3))
-    Av = np.empty((3, 3))
-    u = np.empty(3)
-    g = np.empty(6)
+    work = np.empty(87)
+    a, Ar, Av, u, g = _scratch(work)
     _base_rhs(t, y, m, out, a, Ar, Av, u, g)
-    H = np.empty((6, 6))
+    H = work[30:66].reshape((6, 6))
     state_cost_hessian(t, y[0:6], cp, H)
-    T = np.empty((3, 3))
+    T = work[66:75].reshape((3, 3))
     _central_third_derivative(y[0:3], y[9:12], cp[CP_MU], T)
-    D = np.empty((3, 3))
+    D = work[75:84].reshape((3, 3))
     control_jacobian_capped(y[9:12], cp, cap_now(t, y[0:6], y[IDX_DV], m, cp), D)
-    du = np.empty(3)
+    du = work[84:87]
     for j in range(N_UNKNOWN):
         b = N_BASE + 12 * j
         for i in range(3):

@@ -109,22 +109,20 @@ def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: 
                        int(nfev), int(status), float(h_next), exact_dv)
 
 
-CHORD_MIN_REDUCTION = 1e-2   # a chord step must cut the residual this much, else the Jacobian is refreshed
-
-
-def converges_next(history: list[float]) -> bool:
+def converges_next(history: list[float], rate_exponent: float = 1.5) -> bool:
     """Whether the next Newton iterate is expected to meet the tolerance (scaled residual ≤ 1): the
     last reduction ratio q applied as q^1.5 (between a repeated linear rate, q, and quadratic
     convergence, q²), with a margin of 10. On the thesis' 50-day arcs (q ≈ 1e-4, last residual 2-90)
-    and the 365-day campaign's (q ≈ 2e-3, last residual 500-650) it foresees every final iterate."""
+    and the 365-day campaign's (q ≈ 2e-3, last residual 500-650) it foresees every final iterate.
+    A chord step converges linearly: ``rate_exponent`` 1."""
     if len(history) < 2 or history[-2] <= 0.0:
         return False
-    return 10.0 * history[-1] * (history[-1] / history[-2]) ** 1.5 < 1.0
+    return 10.0 * history[-1] * (history[-1] / history[-2]) ** rate_exponent < 1.0
 
 
 def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
               max_iterations: int, rtol: float, atol13: np.ndarray, final_jacobian: bool = False,
-              h0: float = 0.0, need_dv: bool = True) -> ArcSolution:
+              h0: float = 0.0, need_dv: bool = True, chord: bool = True) -> ArcSolution:
     """Newton on problem.residual(z) = 0 for one arc; see the module docstring.
 
     With the ``stm`` solver, an iterate forecast to converge (``converges_next``) is integrated without
@@ -135,13 +133,13 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     output: 3 more evaluations per step); an accepted arc without its samples is integrated once
     more with them.
 
-    Where Δv does not feed back (no thrust cap: the problem is smooth and mildly nonlinear, Newton's first
-    step cuts the residual by 1e-4 on the thesis' arcs) the ``stm`` solver takes chord steps: the Jacobian of
-    the last integration with columns (at its z, with the current residual scaling) serves the following
-    iterates, which are integrated 13-D only, until a step cuts the residual by less than
-    ``CHORD_MIN_REDUCTION`` (then the columns are integrated at the new iterate). The converged arc is the same
-    to the tolerance; a chord step converges nearly as fast as Newton's there (the Jacobian changes by the same
-    1e-4 over the step).
+    With ``chord`` and where Δv does not feed back (no thrust cap: the problem is smooth and mildly nonlinear,
+    Newton's first step cuts the residual by 1e-4 on the thesis' arcs) the ``stm`` solver takes chord steps: the
+    Jacobian of the last integration with columns (at its z, with the current residual scaling) serves the
+    following iterates, which are integrated 13-D only, while the last ratio, applied linearly, foresees
+    convergence at the next iterate (``converges_next`` with exponent 1); otherwise the columns are integrated
+    at the current iterate and Newton goes on (``extra["chord_missed"]``: callers may then skip the chord on
+    similar arcs). The converged arc is the same to the tolerance.
 
     Only a sampled iterate (or any, when Δv feeds back: ``dv_feeds_back``) integrates Δv to the tolerance: the
     Newton residuals never read it, and the accepted arc is always a sampled integration when samples are asked
@@ -174,9 +172,12 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     F = problem.residual(cur, z)
     history.append(float(np.max(np.abs(F))))
     iterations = 0
-    chord = use_stm and not final_jacobian and not dv_coupled
+    chord = chord and use_stm and not final_jacobian and not dv_coupled
+    chord_missed = False
     jac_run, jac_z, stale = None, z, True      # the integration (with columns) the Jacobian comes from, and its z
     while history[-1] > 1.0 and iterations < max_iterations:
+        if chord and not stale and not converges_next(history, 1.0):
+            stale, chord, chord_missed = True, False, True    # the chord would need more steps: Newton from here
         if use_stm and stale:
             if cur.y_final.size == K.N_BASE:  # forecast missed or chord too slow: the Jacobian at z after all
                 cur = run(z, True, samples=False)
@@ -201,7 +202,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         iterations += 1
         alpha = 1.0
         base = float(np.linalg.norm(F))
-        final_next = converges_next(history)
+        final_next = converges_next(history, 1.0 if (chord and jac_z is not z) else 1.5)
         stm_next = use_stm and (final_jacobian or not (final_next or chord))
         for _halving in range(6 if use_stm else 1):
             z_try = z + alpha * dz
@@ -219,9 +220,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         history.append(float(np.max(np.abs(F))))
         if not np.isfinite(history[-1]):
             break
-        if chord and history[-1] > CHORD_MIN_REDUCTION * history[-2]:
-            stale = True      # the chord step contracted too little: a fresh Jacobian at the new iterate
-        elif use_stm and not chord:
+        if use_stm and not chord:
             stale = True
     converged = history[-1] <= 1.0
     if len(cur.t_out) < len(t_out) and cur.ok:  # the accepted arc was integrated without its samples (or Δv)
@@ -229,4 +228,5 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     msg = "" if converged else (
         f"not converged after {iterations} iterations: scaled residual {history[-1]:.3g} (tolerance 1)"
     )
-    return ArcSolution(converged, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur, msg)
+    return ArcSolution(converged, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur, msg,
+                       {"chord_missed": chord_missed})

@@ -50,6 +50,7 @@ from orbitdeck.propulsion.rocket import exhaust_velocity_ms
 DENSE_STEP_S = 10.0        # dense samples inside every arc at most this far apart [s]
 DENSE_MIN_INTERVALS = 32   # … and at least this many per arc
 DENSE_KEEP = 24            # samples per arc kept in the result's dense series (plus the arc's peak)
+CHORD_RETRY_ARCS = 16      # after a chord solve fell back to Newton, this many arcs of its mode take Newton steps
 
 
 @dataclass(frozen=True)
@@ -244,10 +245,11 @@ def _dense_stats(td, yd, F, cp, veh: Vehicle, phi) -> dict:
 
 
 def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarray, t_query: np.ndarray,
-                   tau: float, lqr: bool, guess, h0: float = 0.0):
+                   tau: float, lqr: bool, guess, h0: float = 0.0, chord: bool = True):
     """One arc's two-point problem solved (the controller the segment names) → (solution, problem).
 
-    ``h0``: the first trial step of the arc's first integration (the previous arc's mean step; 0: automatic)."""
+    ``h0``: the first trial step of the arc's first integration (the previous arc's mean step; 0: automatic);
+    ``chord``: whether the Newton solve may take chord steps (``shooting.solve_arc``)."""
     if seg.controller == "A":
         problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2, guess)
     elif settings.terminal_target in ("plane", "controllable", "coast"):
@@ -262,15 +264,15 @@ def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarra
     if lqr:
         sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_query, settings)
     elif isinstance(problem, ControllerBPlane):
-        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0)
+        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0, chord)
     elif isinstance(problem, ControllerBFull):
-        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0)
+        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0, chord)
     elif cp[C.CP_BANG_EPS] > 0:
         sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_query, settings, tau)
         problem = sol.extra["problem"]
     else:
         sol = solve_arc(problem, m, t, seg.horizon_s, x, t_query, settings.solver, settings.max_iterations,
-                        settings.rtol, atol_vector(settings, cp), h0=h0)
+                        settings.rtol, atol_vector(settings, cp), h0=h0, chord=chord)
     return sol, problem
 
 
@@ -311,6 +313,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
     status, exhausted_at = "succeeded", None
     last_lam0: dict[str, np.ndarray] = {}      # warm start: the last converged λ(t0) of each A mode
     h_hint = 0.0                               # first trial step of the next arc's first integration [s]
+    no_chord: dict[str, int] = {}              # arcs of each mode still to be solved without chord steps
     while t < t_end - 1e-9:
         elements = orbit_angles(x, mu, settings.cp[C.CP_WM])
         seg = sched.next_segment(t, x, elements)
@@ -332,7 +335,8 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             cp[PW_BAT_UNTIL_S] = t            # at the reserve: the battery no longer runs the thrusters
         refits = 0
         while True:
-            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess, h_hint)
+            chord = no_chord.get(seg.mode, 0) == 0
+            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess, h_hint, chord)
             if battery is None or cp[C.CP_POWER_1AU] <= 0.0 or not sol.run.ok or refits >= BATTERY_REFITS:
                 break
             sel_d = is_dense[: len(sol.run.t_out)]
@@ -343,6 +347,10 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
                 break
             cp[PW_BAT_UNTIL_S] = tr.reserve_reached_s
             refits += 1
+        if sol.extra.get("chord_missed"):
+            no_chord[seg.mode] = CHORD_RETRY_ARCS     # chord steps too slow on this mode: Newton on its next arcs
+        elif not chord:
+            no_chord[seg.mode] -= 1
         run = sol.run
         if run.ok and run.steps > 0:
             h_hint = (seg.horizon_s - t) / run.steps     # the next arc's first integration starts at this step
