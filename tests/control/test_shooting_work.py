@@ -96,3 +96,41 @@ def test_warm_first_step_saves_steps_not_accuracy(full25):
     assert warm.steps < cold.steps
     np.testing.assert_allclose(warm.y_final[:3], cold.y_final[:3], rtol=0, atol=1e-8)
     np.testing.assert_allclose(warm.y_final[12], cold.y_final[12], rtol=0, atol=5e-11)   # km/s: 50 × its atol
+
+
+def _a_arc(full25):
+    fm, x0 = full25
+    m, cp = _model(fm, w1=1.0, w2=1.0, w3=1.0, u_scale=1000.0, point_mass=True)
+    return m, cp, x0, atol_vector(ControlSettings(None, cp), cp)
+
+
+def test_reduced_tolerance_iterates_keep_the_answer(full25, monkeypatch):
+    """Newton iterates at 100 × the tolerances steer the solve; the accepted arc is a full-tolerance integration
+    and the converged λ(t0) is the full-tolerance solve's to well within the residual tolerance."""
+    m, cp, x0, atol = _a_arc(full25)
+    t_out = np.linspace(0.0, 1800.0, 19)
+    rtols = []
+
+    def counted(*args, **kw):
+        rtols.append(args[7])
+        return integrate(*args, **kw)
+
+    monkeypatch.setattr(S, "integrate", counted)
+    reduced = solve_arc(ControllerA(cp, 1100.0, 1e-6, 1e-12), m, 0.0, 1800.0, x0, t_out, "stm", 12, 1e-12, atol)
+    assert max(rtols) == pytest.approx(1e-10) and reduced.run.tolerance_factor == 1.0
+    monkeypatch.setattr(S, "ITERATE_TOL_FACTOR", 1.0)
+    full = solve_arc(ControllerA(cp, 1100.0, 1e-6, 1e-12), m, 0.0, 1800.0, x0, t_out, "stm", 12, 1e-12, atol)
+    assert reduced.converged and full.converged
+    assert np.abs(reduced.z - full.z).max() < 1e-6 * np.abs(full.z).max()
+    np.testing.assert_allclose(reduced.run.y_final[:3], full.run.y_final[:3], rtol=0, atol=1e-7)
+
+
+def test_an_iterate_converged_at_the_reduced_tolerance_is_judged_at_the_full_one(full25, monkeypatch):
+    """Without the forecast every iterate is unsampled, so the converging one is integrated at the reduced
+    tolerance: it is integrated again at the full tolerance and the solve ends on that residual."""
+    m, cp, x0, atol = _a_arc(full25)
+    monkeypatch.setattr(S, "converges_next", lambda history, rate_exponent=1.5: False)
+    prob = ControllerA(cp, 1100.0, 1e-6, 1e-12)
+    sol = solve_arc(prob, m, 0.0, 1800.0, x0, np.zeros(0), "stm", 12, 1e-12, atol)
+    assert sol.converged and sol.run.tolerance_factor == 1.0
+    assert sol.residual_history[-1] == pytest.approx(float(np.abs(prob.residual(sol.run, sol.z, frozen=True)).max()))

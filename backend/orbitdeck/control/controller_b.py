@@ -133,6 +133,11 @@ class ControllerBFull(CostateUnknowns):
         self.lam_unit = _lam_scale(cp)
         self._set_guess(guess)
 
+    def first_run_defines_target(self) -> bool:
+        """The first integration (λ(t0) = 0, the uncontrolled arc) fixes x_target: it is integrated at the full
+        tolerance (``shooting.solve_arc``)."""
+        return self.target is None
+
     def residual(self, run, z, frozen=False):
         if self.target is None:
             self.target = full_state_target(self.t1, run.y_final[:6], self.cp, self.mu)

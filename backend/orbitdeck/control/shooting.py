@@ -41,6 +41,7 @@ class Integration:
     status: int
     step_s: float = 0.0       # the step size to continue with (a warm first step for the next integration)
     dv_exact: bool = True     # Δv = ∫|u| dt integrated to the tolerance (False: left out of the error control)
+    tolerance_factor: float = 1.0   # > 1: a Newton iterate integrated at rtol, atol × this (``solve_arc``)
 
     @property
     def ok(self) -> bool:
@@ -109,6 +110,10 @@ def integrate(m, t0: float, t1: float, x0: np.ndarray, lam0: np.ndarray, t_out: 
                        int(nfev), int(status), float(h_next), exact_dv)
 
 
+ITERATE_TOL_FACTOR = 100.0   # stm solver, no cap: iterates not forecast to converge at rtol, atol × this …
+ITERATE_RTOL_MAX = 1e-10     # … but never above this rtol
+
+
 def converges_next(history: list[float], rate_exponent: float = 1.5) -> bool:
     """Whether the next Newton iterate is expected to meet the tolerance (scaled residual ≤ 1): the
     last reduction ratio q applied as q^1.5 (between a repeated linear rate, q, and quadratic
@@ -141,6 +146,15 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     at the current iterate and Newton goes on (``extra["chord_missed"]``: callers may then skip the chord on
     similar arcs). The converged arc is the same to the tolerance.
 
+    With the ``stm`` solver and no cap, an iterate not forecast to converge is integrated at
+    ``ITERATE_TOL_FACTOR`` × the tolerances (rtol ≤ ``ITERATE_RTOL_MAX``; 8th order: 1.8× longer steps): its
+    residual (≫ 1 in tolerance units) and Jacobian only steer Newton, and an integration error of ~1e-2 of the
+    residual tolerance costs nothing there. An iterate that meets the tolerance all the same is integrated
+    again at the full tolerance and judged on that residual (if it fails there, the solve goes on at the full
+    tolerance); the accepted arc is always a full-tolerance integration. The first integration is at the full
+    tolerance where it defines the target (``problem.first_run_defines_target``: Controller B's full state).
+    Under a cap (saturated, switching controls) the reduced tolerance misleads Newton: not used.
+
     Only a sampled iterate (or any, when Δv feeds back: ``dv_feeds_back``) integrates Δv to the tolerance: the
     Newton residuals never read it, and the accepted arc is always a sampled integration when samples are asked
     for. With ``t_out`` empty every iterate integrates it, unless ``need_dv`` is False (a continuation's
@@ -152,20 +166,25 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     n_int = steps = nfev = 0
     use_stm = solver == "stm"
     dv_coupled = dv_feeds_back(m[5])
-    h_start = h0
+    f_iter = min(ITERATE_TOL_FACTOR, ITERATE_RTOL_MAX / rtol)
+    reduced_ok = use_stm and not dv_coupled and f_iter > 1.0   # iterates may be integrated at the reduced tolerance
+    h_start = {1.0: h0, f_iter: h0 * max(f_iter, 1.0) ** 0.125}   # first steps, by tolerance factor
 
-    def run(zz, stm, samples=True):
-        nonlocal n_int, steps, nfev, h_start
-        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out if samples else t_out[:0], stm, rtol, atol13,
-                        h0=h_start, exact_dv=dv_coupled or (need_dv and (samples or len(t_out) == 0)))
+    def run(zz, stm, samples=True, full_tolerance=False):
+        nonlocal n_int, steps, nfev
+        f = 1.0 if (samples or full_tolerance or not reduced_ok) else f_iter
+        res = integrate(m, t0, t1, x0, problem.lam0(zz), t_out if samples else t_out[:0], stm, rtol * f, atol13 * f,
+                        h0=h_start[f], exact_dv=dv_coupled or (need_dv and (samples or len(t_out) == 0)))
+        res.tolerance_factor = f
         n_int += 1
         steps += res.steps
         nfev += res.rhs_evaluations
         if res.ok and res.steps > 0:
-            h_start = (t1 - t0) / res.steps     # the next integration of the arc starts at its mean step
+            h_start[f] = (t1 - t0) / res.steps     # the next integration at f starts at this one's mean step
         return res
 
-    cur = run(z, use_stm, samples=bool(np.any(z)))  # a warm start may be accepted as it is
+    first_exact = bool(getattr(problem, "first_run_defines_target", lambda: False)())
+    cur = run(z, use_stm, samples=bool(np.any(z)), full_tolerance=first_exact)  # a warm start may be accepted as it is
     if not cur.ok:
         return ArcSolution(False, 0, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
                            f"integration failed (status {cur.status})")
@@ -175,53 +194,66 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     chord = chord and use_stm and not final_jacobian and not dv_coupled
     chord_missed = False
     jac_run, jac_z, stale = None, z, True      # the integration (with columns) the Jacobian comes from, and its z
-    while history[-1] > 1.0 and iterations < max_iterations:
-        if chord and not stale and not converges_next(history, 1.0):
-            stale, chord, chord_missed = True, False, True    # the chord would need more steps: Newton from here
-        if use_stm and stale:
-            if cur.y_final.size == K.N_BASE:  # forecast missed or chord too slow: the Jacobian at z after all
-                cur = run(z, True, samples=False)
-                if not cur.ok:
+    while True:
+        while history[-1] > 1.0 and iterations < max_iterations:
+            if chord and not stale and not converges_next(history, 1.0):
+                stale, chord, chord_missed = True, False, True    # the chord would need more steps: Newton from here
+            if use_stm and stale:
+                if cur.y_final.size == K.N_BASE:  # forecast missed or chord too slow: the Jacobian at z after all
+                    cur = run(z, True, samples=False)
+                    if not cur.ok:
+                        break
+                    F = problem.residual(cur, z)
+                jac_run, jac_z, stale = cur, z, not chord
+            if use_stm:
+                J = problem.jacobian(jac_run, jac_z)   # with the current residual scaling
+            else:
+                J = np.empty((F.size, z.size))
+                steps_fd = problem.fd_steps(z)
+                for j in range(z.size):
+                    zp = z.copy()
+                    zp[j] += steps_fd[j]
+                    pert = run(zp, False, samples=False)
+                    J[:, j] = (problem.residual(pert, zp, frozen=True) - F) / steps_fd[j]
+            try:
+                dz = np.linalg.solve(J, -F)
+            except np.linalg.LinAlgError:
+                dz = np.linalg.lstsq(J, -F, rcond=None)[0]
+            iterations += 1
+            alpha = 1.0
+            base = float(np.linalg.norm(F))
+            final_next = converges_next(history, 1.0 if (chord and jac_z is not z) else 1.5)
+            stm_next = use_stm and (final_jacobian or not (final_next or chord))
+            for _halving in range(6 if use_stm else 1):
+                z_try = z + alpha * dz
+                nxt = run(z_try, stm_next, samples=final_next)
+                # accept on the 2-norm with the current scaling (the tolerance scale moves with max|u|)
+                ok = nxt.ok and (not use_stm or alpha < 0.05
+                                 or float(np.linalg.norm(problem.residual(nxt, z_try, frozen=True))) < base)
+                if ok:
                     break
-                F = problem.residual(cur, z)
-            jac_run, jac_z, stale = cur, z, not chord
-        if use_stm:
-            J = problem.jacobian(jac_run, jac_z)   # with the current residual scaling
-        else:
-            J = np.empty((F.size, z.size))
-            steps_fd = problem.fd_steps(z)
-            for j in range(z.size):
-                zp = z.copy()
-                zp[j] += steps_fd[j]
-                pert = run(zp, False, samples=False)
-                J[:, j] = (problem.residual(pert, zp, frozen=True) - F) / steps_fd[j]
-        try:
-            dz = np.linalg.solve(J, -F)
-        except np.linalg.LinAlgError:
-            dz = np.linalg.lstsq(J, -F, rcond=None)[0]
-        iterations += 1
-        alpha = 1.0
-        base = float(np.linalg.norm(F))
-        final_next = converges_next(history, 1.0 if (chord and jac_z is not z) else 1.5)
-        stm_next = use_stm and (final_jacobian or not (final_next or chord))
-        for _halving in range(6 if use_stm else 1):
-            z_try = z + alpha * dz
-            nxt = run(z_try, stm_next, samples=final_next)
-            # accept on the 2-norm with the current scaling (the tolerance scale moves with max|u|)
-            ok = nxt.ok and (not use_stm or alpha < 0.05
-                             or float(np.linalg.norm(problem.residual(nxt, z_try, frozen=True))) < base)
-            if ok:
+                alpha *= 0.5
+            if not nxt.ok:
+                return ArcSolution(False, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
+                                   f"integration failed (status {nxt.status}) during iteration {iterations}")
+            z, cur, F = z_try, nxt, problem.residual(nxt, z_try)
+            history.append(float(np.max(np.abs(F))))
+            if not np.isfinite(history[-1]):
                 break
-            alpha *= 0.5
-        if not nxt.ok:
-            return ArcSolution(False, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
-                               f"integration failed (status {nxt.status}) during iteration {iterations}")
-        z, cur, F = z_try, nxt, problem.residual(nxt, z_try)
-        history.append(float(np.max(np.abs(F))))
-        if not np.isfinite(history[-1]):
-            break
-        if use_stm and not chord:
+            if use_stm and not chord:
+                stale = True
+        if history[-1] <= 1.0 and cur.ok and cur.tolerance_factor != 1.0:
+            # met the tolerance on a reduced-tolerance iterate: judged again at the full tolerance
+            cur = run(z, use_stm and final_jacobian, samples=True, full_tolerance=True)
+            if not cur.ok:
+                return ArcSolution(False, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur,
+                                   f"integration failed (status {cur.status}) at the full tolerance")
+            F = problem.residual(cur, z)
+            history[-1] = float(np.max(np.abs(F)))
             stale = True
+            reduced_ok = history[-1] <= 1.0     # the reduced tolerance misled the solve: full tolerance from here
+            continue
+        break
     converged = history[-1] <= 1.0
     if len(cur.t_out) < len(t_out) and cur.ok:  # the accepted arc was integrated without its samples (or Δv)
         cur = run(z, use_stm and final_jacobian)
