@@ -24,7 +24,8 @@ from orbitdeck.control import cost as C
 from orbitdeck.control.arc_problem import FD_U_KMS2, CostateUnknowns, Tally, _CostateTolerance, _lam_scale, _stm_columns, atol_vector
 from orbitdeck.control.costates import N_BASE as K_N_BASE
 from orbitdeck.control.shooting import ArcSolution, integrate, solve_arc
-from orbitdeck.physics.elements import cartesian_to_elements, elements_to_cartesian
+from orbitdeck.control.scheduler import orbit_angles
+from orbitdeck.physics.elements import elements_to_cartesian
 
 
 def sun_synchronous_plane(t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -40,9 +41,7 @@ def sun_synchronous_plane(t: float, cp: np.ndarray) -> tuple[np.ndarray, np.ndar
 def full_state_target(t: float, x_nat: np.ndarray, cp: np.ndarray, mu: float) -> np.ndarray:
     """x_nat with its (inertial-velocity) inclination and node replaced by the reference ones."""
     wm = cp[C.CP_WM]
-    r = x_nat[:3]
-    v_in = np.array([x_nat[3] - wm * r[1], x_nat[4] + wm * r[0], x_nat[5]])
-    a, e, _i, _raan, argp, nu = (float(q) for q in cartesian_to_elements(r, v_in, mu))
+    a, e, _i, _raan, argp, nu = orbit_angles(x_nat, mu, wm)
     ci = cp[C.CP_COSI_REF]
     i_ref = float(np.arccos(np.clip(ci, -1, 1)))
     beta = C.reference_node_rotating(t, cp)
@@ -54,8 +53,9 @@ def full_state_target(t: float, x_nat: np.ndarray, cp: np.ndarray, mu: float) ->
 def _inertial_normal(x: np.ndarray, wm: float) -> np.ndarray:
     """ĥ = r × v_inertial / |…| of a rotating-frame state (rotating axes)."""
     r = x[:3]
-    h = np.cross(r, [x[3] - wm * r[1], x[4] + wm * r[0], x[5]])
-    return h / np.linalg.norm(h)
+    wx, wy, wz = x[3] - wm * r[1], x[4] + wm * r[0], x[5]
+    h = np.array([r[1] * wz - r[2] * wy, r[2] * wx - r[0] * wz, r[0] * wy - r[1] * wx])
+    return h / sqrt(h @ h)
 
 
 def rotation_about(axis: np.ndarray, angle: float) -> np.ndarray:
@@ -132,6 +132,11 @@ class ControllerBFull(CostateUnknowns):
         self.target: np.ndarray | None = target
         self.lam_unit = _lam_scale(cp)
         self._set_guess(guess)
+
+    def first_run_defines_target(self) -> bool:
+        """The first integration (λ(t0) = 0, the uncontrolled arc) fixes x_target: it is integrated at the full
+        tolerance (``shooting.solve_arc``)."""
+        return self.target is None
 
     def residual(self, run, z, frozen=False):
         if self.target is None:
@@ -261,7 +266,8 @@ class TargetContinuation:
         return self
 
 
-def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, settings) -> ArcSolution:
+def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, settings, h0: float = 0.0,
+                      chord: bool = True) -> ArcSolution:
     """Plane-type Controller B: Newton from λ(t0) = 0; if that stalls, continuation in the target plane.
 
     Why the continuation: ψ(x(tf)) = 0 with λ(tf) = Ψ_xᵀν is much more nonlinear than the full-state target
@@ -275,7 +281,7 @@ def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, setting
     """
     atol = atol_vector(settings, problem.cp)
     cap = min(settings.max_iterations, PLANE_DIRECT_ITERATIONS)
-    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, cap, settings.rtol, atol)
+    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, cap, settings.rtol, atol, h0=h0, chord=chord)
     if direct.converged or problem.k == 0:
         return direct
     nat = integrate(m, t0, t1, x0, np.zeros(6), t_out, False, settings.rtol, atol)
@@ -294,7 +300,7 @@ def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, setting
                                 frame=path.frame(s1), relax=1.0 if final else HOMOTOPY_RELAX)
         state["step"] = step
         return solve_arc(step, m, t0, t1, x0, t_out if (final or capped) else t_out[:0], settings.solver,
-                         settings.max_iterations, settings.rtol, atol, final_jacobian=True)
+                         settings.max_iterations, settings.rtol, atol, final_jacobian=True, need_dv=final or capped)
 
     def tangent(s1, sol):   # predictor dz/ds = −J⁻¹ ∂F/∂s from the variational equations
         state["slope"] = np.zeros(6 + problem.k)
@@ -341,12 +347,14 @@ def _softened(best: ArcSolution | None, nat, s: float, work: Tally, m, t0, t1, x
 FULL_B_MAX_SOLVES = 16
 
 
-def _full_b_solution(problem: "ControllerBFull", m, t0, t1, x0, t_out, settings) -> ArcSolution:
+def _full_b_solution(problem: "ControllerBFull", m, t0, t1, x0, t_out, settings, h0: float = 0.0,
+                     chord: bool = True) -> ArcSolution:
     """Full-state Controller B (eq 4.63). Under a thrust cap, if Newton fails, the target is continued from the
     uncontrolled terminal state (s = 0, solved by λ ≡ 0) towards x_target (s = 1), x(s) = x_nat + s (x_target −
     x_nat), and the farthest converged target is kept (``_softened``)."""
     atol = atol_vector(settings, problem.cp)
-    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, settings.max_iterations, settings.rtol, atol)
+    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, settings.max_iterations, settings.rtol, atol,
+                       h0=h0, chord=chord)
     if direct.converged or problem.cp[C.CP_UMAX] <= 0 or problem.target is None:
         return direct
     nat = integrate(m, t0, t1, x0, np.zeros(6), t_out, False, settings.rtol, atol)

@@ -14,7 +14,7 @@ the power, ∫|u| c_ref/c dt: the mass variable, ``control.power``).
 With the variational equations (``state_costate_stm_rhs``) 12×6 more entries follow: the
 columns Φ_j = ∂y[0:12]/∂λ_j(t0), stored column after column. Their equations linearize the
 system above; ∂/∂x of A_rᵀλ_v (a third derivative of the potential) is taken for the central
-term only, and ∂²L/∂x² by central differences of the analytic gradient. These Φ serve as the
+term only, and ∂²L/∂x² is analytic (``cost_hessian``). These Φ serve as the
 Newton Jacobian only: a less exact Jacobian costs iterations, never accuracy (the residual is
 always that of the full nonlinear integration).
 """
@@ -34,6 +34,7 @@ from orbitdeck.control.cost import (
     optimal_control_capped,
     state_cost_and_gradient,
 )
+from orbitdeck.control.cost_hessian import state_cost_hessian
 from orbitdeck.control.power import cap_now, mass_rate_factor
 from orbitdeck.physics.dynamics import (
     PF_MU_EARTH,
@@ -115,38 +116,17 @@ def _base_rhs(t, y, m, out, a, Ar, Av, u, g):
     out[IDX_DV] = un * mass_rate_factor(un, y[IDX_DV], cp)   # |u| (c_ref/c: the Isp of the operating point)
 
 
+@nb.njit(cache=True, inline="always")
+def _scratch(work):
+    """a (3), A_r, A_v (3×3), u (3), g (6) as views of one allocation of 30 floats."""
+    return (work[0:3], work[3:12].reshape((3, 3)), work[12:21].reshape((3, 3)), work[21:24], work[24:30])
+
+
 @nb.njit(RHS_SIG, cache=True)
 def state_costate_rhs(t, y, m, out):
     """The 13-D system: state, costates (eq 4.32) and the Δv quadrature."""
-    a = np.empty(3)
-    Ar = np.empty((3, 3))
-    Av = np.empty((3, 3))
-    u = np.empty(3)
-    g = np.empty(6)
+    a, Ar, Av, u, g = _scratch(np.empty(30))
     _base_rhs(t, y, m, out, a, Ar, Av, u, g)
-
-
-@nb.njit(cache=True)
-def cost_hessian_fd(t, x, cp, H):
-    """∂²L/∂x² (6×6) by central differences of the analytic gradient (steps 1 m, 1 mm/s)."""
-    xp = np.empty(6)
-    gp = np.empty(6)
-    gm = np.empty(6)
-    for k in range(6):
-        h = 1e-3 if k < 3 else 1e-6
-        for i in range(6):
-            xp[i] = x[i]
-        xp[k] = x[k] + h
-        state_cost_and_gradient(t, xp, cp, gp)
-        xp[k] = x[k] - h
-        state_cost_and_gradient(t, xp, cp, gm)
-        for i in range(6):
-            H[i, k] = (gp[i] - gm[i]) / (2.0 * h)
-    for i in range(6):  # symmetrize
-        for k in range(i + 1, 6):
-            s = 0.5 * (H[i, k] + H[k, i])
-            H[i, k] = s
-            H[k, i] = s
 
 
 @nb.njit(cache=True)
@@ -167,19 +147,16 @@ def _central_third_derivative(r, lam, mu, T):
 def state_costate_stm_rhs(t, y, m, out):
     """The 13-D system plus the 12×6 variational columns ∂y/∂λ(t0) (Newton Jacobian)."""
     cp = m[5]
-    a = np.empty(3)
-    Ar = np.empty((3, 3))
-    Av = np.empty((3, 3))
-    u = np.empty(3)
-    g = np.empty(6)
+    work = np.empty(87)
+    a, Ar, Av, u, g = _scratch(work)
     _base_rhs(t, y, m, out, a, Ar, Av, u, g)
-    H = np.empty((6, 6))
-    cost_hessian_fd(t, y[0:6], cp, H)
-    T = np.empty((3, 3))
+    H = work[30:66].reshape((6, 6))
+    state_cost_hessian(t, y[0:6], cp, H)
+    T = work[66:75].reshape((3, 3))
     _central_third_derivative(y[0:3], y[9:12], cp[CP_MU], T)
-    D = np.empty((3, 3))
+    D = work[75:84].reshape((3, 3))
     control_jacobian_capped(y[9:12], cp, cap_now(t, y[0:6], y[IDX_DV], m, cp), D)
-    du = np.empty(3)
+    du = work[84:87]
     for j in range(N_UNKNOWN):
         b = N_BASE + 12 * j
         for i in range(3):
