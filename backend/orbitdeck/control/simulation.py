@@ -50,7 +50,8 @@ from orbitdeck.propulsion.rocket import exhaust_velocity_ms
 DENSE_STEP_S = 10.0        # dense samples inside every arc at most this far apart [s]
 DENSE_MIN_INTERVALS = 32   # … and at least this many per arc
 DENSE_KEEP = 24            # samples per arc kept in the result's dense series (plus the arc's peak)
-CHORD_RETRY_ARCS = 16      # after a chord solve fell back to Newton, this many arcs of its mode take Newton steps
+CHORD_RETRY_ARCS = 16      # after a chord solve fell back to Newton (or a reduced-tolerance iterate misled it),
+#                            this many arcs of its mode take plain Newton steps at the full tolerance
 
 
 @dataclass(frozen=True)
