@@ -138,8 +138,8 @@ def test_an_iterate_converged_at_the_reduced_tolerance_is_judged_at_the_full_one
 
 def test_a_misleading_reduced_tolerance_is_reported_and_can_be_turned_off(full25, monkeypatch):
     """When an iterate that met the tolerance at the reduced tolerance fails at the full one, the solve goes on at the
-    full tolerance and says so (``chord_missed``: the scheduler then solves that mode's next arcs without the
-    economies); with ``chord=False`` no iterate is integrated at the reduced tolerance at all."""
+    full tolerance and says so (``reduced_missed``: the scheduler then solves that mode's next arcs without it);
+    with ``reduced=False`` no iterate is integrated at the reduced tolerance at all."""
     m, cp, x0, atol = _a_arc(full25)
     prob = ControllerA(cp, 1100.0, 1e-6, 1e-12)
     real = prob.residual
@@ -150,7 +150,7 @@ def test_a_misleading_reduced_tolerance_is_reported_and_can_be_turned_off(full25
 
     monkeypatch.setattr(prob, "residual", flattering)
     sol = solve_arc(prob, m, 0.0, 1800.0, x0, np.zeros(0), "stm", 12, 1e-12, atol)
-    assert sol.converged and sol.run.tolerance_factor == 1.0 and sol.extra["chord_missed"]
+    assert sol.converged and sol.run.tolerance_factor == 1.0 and sol.extra["reduced_missed"]
     assert float(np.abs(real(sol.run, sol.z, frozen=True)).max()) <= 1.0
     factors = []
 
@@ -161,5 +161,5 @@ def test_a_misleading_reduced_tolerance_is_reported_and_can_be_turned_off(full25
 
     monkeypatch.setattr(S, "integrate", recorded)
     plain = solve_arc(ControllerA(cp, 1100.0, 1e-6, 1e-12), m, 0.0, 1800.0, x0, np.zeros(0), "stm", 12, 1e-12, atol,
-                      chord=False)
+                      reduced=False)
     assert plain.converged and max(factors) == pytest.approx(1.0)

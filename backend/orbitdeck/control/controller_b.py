@@ -267,7 +267,7 @@ class TargetContinuation:
 
 
 def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, settings, h0: float = 0.0,
-                      chord: bool = True) -> ArcSolution:
+                      chord: bool = True, reduced: bool = True) -> ArcSolution:
     """Plane-type Controller B: Newton from λ(t0) = 0; if that stalls, continuation in the target plane.
 
     Why the continuation: ψ(x(tf)) = 0 with λ(tf) = Ψ_xᵀν is much more nonlinear than the full-state target
@@ -281,7 +281,8 @@ def _plane_b_solution(problem: "ControllerBPlane", m, t0, t1, x0, t_out, setting
     """
     atol = atol_vector(settings, problem.cp)
     cap = min(settings.max_iterations, PLANE_DIRECT_ITERATIONS)
-    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, cap, settings.rtol, atol, h0=h0, chord=chord)
+    direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, cap, settings.rtol, atol, h0=h0, chord=chord,
+                       reduced=reduced)
     if direct.converged or problem.k == 0:
         return direct
     nat = integrate(m, t0, t1, x0, np.zeros(6), t_out, False, settings.rtol, atol)
@@ -348,13 +349,13 @@ FULL_B_MAX_SOLVES = 16
 
 
 def _full_b_solution(problem: "ControllerBFull", m, t0, t1, x0, t_out, settings, h0: float = 0.0,
-                     chord: bool = True) -> ArcSolution:
+                     chord: bool = True, reduced: bool = True) -> ArcSolution:
     """Full-state Controller B (eq 4.63). Under a thrust cap, if Newton fails, the target is continued from the
     uncontrolled terminal state (s = 0, solved by λ ≡ 0) towards x_target (s = 1), x(s) = x_nat + s (x_target −
     x_nat), and the farthest converged target is kept (``_softened``)."""
     atol = atol_vector(settings, problem.cp)
     direct = solve_arc(problem, m, t0, t1, x0, t_out, settings.solver, settings.max_iterations, settings.rtol, atol,
-                       h0=h0, chord=chord)
+                       h0=h0, chord=chord, reduced=reduced)
     if direct.converged or problem.cp[C.CP_UMAX] <= 0 or problem.target is None:
         return direct
     nat = integrate(m, t0, t1, x0, np.zeros(6), t_out, False, settings.rtol, atol)

@@ -127,7 +127,7 @@ def converges_next(history: list[float], rate_exponent: float = 1.5) -> bool:
 
 def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarray, solver: str,
               max_iterations: int, rtol: float, atol13: np.ndarray, final_jacobian: bool = False,
-              h0: float = 0.0, need_dv: bool = True, chord: bool = True) -> ArcSolution:
+              h0: float = 0.0, need_dv: bool = True, chord: bool = True, reduced: bool = True) -> ArcSolution:
     """Newton on problem.residual(z) = 0 for one arc; see the module docstring.
 
     With the ``stm`` solver, an iterate forecast to converge (``converges_next``) is integrated without
@@ -144,17 +144,16 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     following iterates, which are integrated 13-D only, while the last ratio, applied linearly, foresees
     convergence at the next iterate (``converges_next`` with exponent 1); otherwise the columns are integrated
     at the current iterate and Newton goes on (``extra["chord_missed"]``: callers may then skip the chord on
-    similar arcs; ``chord`` False turns off both economies of this paragraph and the next). The converged arc is
-    the same to the tolerance.
+    similar arcs). The converged arc is the same to the tolerance.
 
     With the ``stm`` solver and no cap, an iterate not forecast to converge is integrated at
     ``ITERATE_TOL_FACTOR`` × the tolerances (rtol ≤ ``ITERATE_RTOL_MAX``; 8th order: 1.8× longer steps): its
     residual (≫ 1 in tolerance units) and Jacobian only steer Newton, and an integration error of ~1e-2 of the
     residual tolerance costs nothing there. An iterate that meets the tolerance all the same is integrated
     again at the full tolerance and judged on that residual (if it fails there, the solve goes on at the full
-    tolerance, and ``extra["chord_missed"]`` tells the caller: on the in-plane periapsis-hold preset this
-    happened on A-node arcs, whose iterations went from 2-3 to 5-6); the accepted arc is always a full-tolerance
-    integration. The first integration is at the full
+    tolerance, and ``extra["reduced_missed"]`` tells the caller, who may then solve similar arcs without it
+    (``reduced`` False): on the in-plane periapsis-hold preset it happened on A-node arcs again and again, whose
+    iterations went from 2-3 to 5-6); the accepted arc is always a full-tolerance integration. The first integration is at the full
     tolerance where it defines the target (``problem.first_run_defines_target``: Controller B's full state).
     Under a cap (saturated, switching controls) the reduced tolerance misleads Newton: not used.
 
@@ -170,8 +169,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     use_stm = solver == "stm"
     dv_coupled = dv_feeds_back(m[5])
     f_iter = min(ITERATE_TOL_FACTOR, ITERATE_RTOL_MAX / rtol)
-    # iterates may be integrated at the reduced tolerance (``chord`` False: neither economy on this arc)
-    reduced_ok = chord and use_stm and not dv_coupled and f_iter > 1.0
+    reduced_ok = reduced and use_stm and not dv_coupled and f_iter > 1.0   # iterates at the reduced tolerance
     h_start = {1.0: h0, f_iter: h0 * max(f_iter, 1.0) ** 0.125}   # first steps, by tolerance factor
 
     def run(zz, stm, samples=True, full_tolerance=False):
@@ -196,7 +194,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
     history.append(float(np.max(np.abs(F))))
     iterations = 0
     chord = chord and use_stm and not final_jacobian and not dv_coupled
-    chord_missed = False
+    chord_missed = reduced_missed = False
     jac_run, jac_z, stale = None, z, True      # the integration (with columns) the Jacobian comes from, and its z
     while True:
         while history[-1] > 1.0 and iterations < max_iterations:
@@ -256,7 +254,7 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
             history[-1] = float(np.max(np.abs(F)))
             stale = True
             reduced_ok = history[-1] <= 1.0     # the reduced tolerance misled the solve: full tolerance from here
-            chord_missed = chord_missed or not reduced_ok   # and the caller's next arcs of this mode without it
+            reduced_missed = reduced_missed or not reduced_ok   # and the caller's next arcs of this mode without it
             continue
         break
     converged = history[-1] <= 1.0
@@ -266,4 +264,4 @@ def solve_arc(problem, m, t0: float, t1: float, x0: np.ndarray, t_out: np.ndarra
         f"not converged after {iterations} iterations: scaled residual {history[-1]:.3g} (tolerance 1)"
     )
     return ArcSolution(converged, iterations, history, n_int, steps, nfev, time.perf_counter() - wall, z, cur, msg,
-                       {"chord_missed": chord_missed})
+                       {"chord_missed": chord_missed, "reduced_missed": reduced_missed})

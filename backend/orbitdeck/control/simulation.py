@@ -51,7 +51,7 @@ DENSE_STEP_S = 10.0        # dense samples inside every arc at most this far apa
 DENSE_MIN_INTERVALS = 32   # … and at least this many per arc
 DENSE_KEEP = 24            # samples per arc kept in the result's dense series (plus the arc's peak)
 CHORD_RETRY_ARCS = 16      # after a chord solve fell back to Newton (or a reduced-tolerance iterate misled it),
-#                            this many arcs of its mode take plain Newton steps at the full tolerance
+#                            this many arcs of its mode go without that economy
 
 
 @dataclass(frozen=True)
@@ -246,11 +246,12 @@ def _dense_stats(td, yd, F, cp, veh: Vehicle, phi) -> dict:
 
 
 def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarray, t_query: np.ndarray,
-                   tau: float, lqr: bool, guess, h0: float = 0.0, chord: bool = True):
+                   tau: float, lqr: bool, guess, h0: float = 0.0, chord: bool = True, reduced: bool = True):
     """One arc's two-point problem solved (the controller the segment names) → (solution, problem).
 
     ``h0``: the first trial step of the arc's first integration (the previous arc's mean step; 0: automatic);
-    ``chord``: whether the Newton solve may take chord steps (``shooting.solve_arc``)."""
+    ``chord``, ``reduced``: whether the Newton solve may take chord steps, and integrate iterates at the reduced
+    tolerance (``shooting.solve_arc``)."""
     if seg.controller == "A":
         problem = ControllerA(cp, tau, settings.residual_rel, settings.residual_abs_kms2, guess)
     elif settings.terminal_target in ("plane", "controllable", "coast"):
@@ -265,15 +266,15 @@ def _solve_segment(settings: ControlSettings, seg, m, cp, t: float, x: np.ndarra
     if lqr:
         sol = _receding_lqr_solution(m, cp, t, seg.horizon_s, x, t_query, settings)
     elif isinstance(problem, ControllerBPlane):
-        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0, chord)
+        sol = _plane_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0, chord, reduced)
     elif isinstance(problem, ControllerBFull):
-        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0, chord)
+        sol = _full_b_solution(problem, m, t, seg.horizon_s, x, t_query, settings, h0, chord, reduced)
     elif cp[C.CP_BANG_EPS] > 0:
         sol = _bang_bang_solution(m, cp, t, seg.horizon_s, x, t_query, settings, tau)
         problem = sol.extra["problem"]
     else:
         sol = solve_arc(problem, m, t, seg.horizon_s, x, t_query, settings.solver, settings.max_iterations,
-                        settings.rtol, atol_vector(settings, cp), h0=h0, chord=chord)
+                        settings.rtol, atol_vector(settings, cp), h0=h0, chord=chord, reduced=reduced)
     return sol, problem
 
 
@@ -315,6 +316,7 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
     last_lam0: dict[str, np.ndarray] = {}      # warm start: the last converged λ(t0) of each A mode
     h_hint = 0.0                               # first trial step of the next arc's first integration [s]
     no_chord: dict[str, int] = {}              # arcs of each mode still to be solved without chord steps
+    no_reduced: dict[str, int] = {}            # … and without reduced-tolerance iterates
     while t < t_end - 1e-9:
         elements = orbit_angles(x, mu, settings.cp[C.CP_WM])
         seg = sched.next_segment(t, x, elements)
@@ -336,8 +338,9 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
             cp[PW_BAT_UNTIL_S] = t            # at the reserve: the battery no longer runs the thrusters
         refits = 0
         while True:
-            chord = no_chord.get(seg.mode, 0) == 0
-            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess, h_hint, chord)
+            chord, reduced = no_chord.get(seg.mode, 0) == 0, no_reduced.get(seg.mode, 0) == 0
+            sol, problem = _solve_segment(settings, seg, m, cp, t, x, t_query, tau, lqr, guess, h_hint, chord,
+                                          reduced)
             if battery is None or cp[C.CP_POWER_1AU] <= 0.0 or not sol.run.ok or refits >= BATTERY_REFITS:
                 break
             sel_d = is_dense[: len(sol.run.t_out)]
@@ -348,10 +351,11 @@ def simulate(force_model, settings: ControlSettings, x0: np.ndarray, t_out: np.n
                 break
             cp[PW_BAT_UNTIL_S] = tr.reserve_reached_s
             refits += 1
-        if sol.extra.get("chord_missed"):
-            no_chord[seg.mode] = CHORD_RETRY_ARCS     # chord steps too slow on this mode: Newton on its next arcs
-        elif not chord:
-            no_chord[seg.mode] -= 1
+        for missed, off, allowed in (("chord_missed", no_chord, chord), ("reduced_missed", no_reduced, reduced)):
+            if sol.extra.get(missed):
+                off[seg.mode] = CHORD_RETRY_ARCS      # that economy cost work on this mode: not on its next arcs
+            elif not allowed:
+                off[seg.mode] -= 1
         run = sol.run
         if run.ok and run.steps > 0:
             h_hint = (seg.horizon_s - t) / run.steps     # the next arc's first integration starts at this step
