@@ -8,21 +8,9 @@ import pytest
 
 from orbitdeck.control import cost as C
 from orbitdeck.control.cost_hessian import state_cost_hessian
+from tests.control.test_cost import CASES, OMEGA_M, SS, _state  # the same states and cost conventions
 
-OMEGA_M = 2.661699e-6
-SS = radians(0.9856) / 86400.0
 STEPS = np.array([1e-4] * 3 + [1e-7] * 3)   # km, km/s
-
-
-def _state(rng):
-    """A random near-polar low lunar orbit state (rotating frame, km, km/s)."""
-    r = rng.normal(size=3)
-    r *= rng.uniform(1800, 2100) / np.linalg.norm(r)
-    v = rng.normal(size=3)
-    v -= v.dot(r) / r.dot(r) * r
-    v *= 1.6 / np.linalg.norm(v)
-    v += rng.normal(scale=0.05, size=3)
-    return np.concatenate([r, v])
 
 
 def _fd_hessian(t, x, cp):
@@ -37,19 +25,6 @@ def _fd_hessian(t, x, cp):
         C.state_cost_and_gradient(t, xm, cp, gm)
         H[:, k] = (gp - gm) / (2 * STEPS[k])
     return H
-
-
-CASES = [
-    dict(w1=1.0),
-    dict(w2=1.0),
-    dict(w1=0.7, w2=1.3),
-    dict(w2=1.0, unit_vector_node=True),
-    dict(w1=2.0, w2=1.0, inertial_h=True),
-    dict(w1=1.0, w2=1.0, inertial_h=True, unit_vector_node=True, i_target_rad=radians(87.0)),
-    dict(w_a=3.0, a_ref_km=1837.4),
-    dict(w_e=5.0, e_ref=(0.001, -0.0005, 0.0002)),
-    dict(w1=1.0, w2=1.0, w_a=1.0, w_e=1.0, a_ref_km=1900.0, e_ref=(0.0013, 0.0, 0.0), inertial_h=True),
-]
 
 
 @pytest.mark.parametrize("kw", CASES)
