@@ -231,7 +231,8 @@ class EnumField extends Field {
     super(form, path, name, schema, required);
     this.nullable = nullable;
     this.input = el("select", { id: this.id, name: path });
-    if (nullable) this.input.append(el("option", { value: "", text: "(none)" }));
+    // what null means, when the spec says (e.g. "auto (pec)": the service picks); otherwise no value at all
+    if (nullable) this.input.append(el("option", { value: "", text: schema["x-null-label"] || "(none)" }));
     for (const v of schema.enum) this.input.append(el("option", { value: JSON.stringify(v), text: String(v) }));
     this.wire(this.input);
   }
@@ -667,7 +668,7 @@ export class SpecForm {
     const union = !nullable && (s.oneOf || s.anyOf) ? this.resolver.unionVariants(s) : null;
     if (union) return new UnionField(this, path, name, s, required, union);
     if (s.const !== undefined) return new ConstField(this, path, name, s, required);
-    if (s.enum) return new EnumField(this, path, name, s, required, nullable);
+    if (s.enum) return new EnumField(this, path, name, { ...s, "x-null-label": node["x-null-label"] }, required, nullable);
     if (s.type === "object" || s.properties) {
       return nullable ? new NullableObjectField(this, path, name, s, required)
         : new ObjectField(this, path, name, s, required, { title: GROUP_TITLES[name] });

@@ -42,6 +42,8 @@ def test_opens_on_a_short_thesis_case_with_basic_fields(editor):
     toggle.click()
     assert visible(pg, "controller.bang_bang_epsilon") and visible(pg, "gravity.degree")
     assert toggle.get_attribute("aria-expanded") == "true"
+    # a null choice the service fills in says what it will be (x-null-label), not "(none)"
+    assert pg.eval_on_selector('[name="integrator.corrector"]', "s => s.options[0].text") == "auto (pec)"
     toggle.click()
     assert not visible(pg, "gravity.degree")
     # every preset option is a short name (no cut-off at the sidebar's width); the long title is below the picker

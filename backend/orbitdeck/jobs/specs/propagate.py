@@ -159,9 +159,10 @@ class Integrator(StrictModel):
         f"{GJ_MIN_STEPS_PER_REV} steps per revolution of the initial orbit; only with method gauss_jackson",
     )
     corrector: Literal["pec", "pece"] | None = Field(
-        None, description="gauss_jackson's corrector (null: pec): pec = one evaluation a step (predict, evaluate, "
-        "correct), pece = two (and evaluate at the corrected state); pec at 20 s is more accurate and cheaper than "
-        "pece at 30 s on the lunar orbits measured; only with method gauss_jackson",
+        None, description="gauss_jackson's corrector: pec = one force evaluation a step (null: pec, default step 20 s), "
+        "pece = two (default step 30 s); pec at 20 s measured more accurate and cheaper than pece at 30 s; only "
+        "with method gauss_jackson",
+        json_schema_extra={"x-null-label": "auto (pec)"},
     )
 
     @model_validator(mode="after")
