@@ -13,7 +13,6 @@ import numpy as np
 from orbitdeck.propagation import status as st
 from orbitdeck.propagation.event_config import EventConfig
 from orbitdeck.propagation.kernel_set import lunar_kernels
-from orbitdeck.propagation.status import STATUS_TEXT  # noqa: F401  (its former home)
 
 
 @dataclass

@@ -13,6 +13,8 @@ from orbitdeck.jobs.specs.common import MAX_SAMPLES, StrictModel, raise_at
 from orbitdeck.physics.constants import MOON_RADIUS_KM
 from orbitdeck.physics.gravity.models import available_models, model_path
 from orbitdeck.physics.gravity.readers import file_max_degree
+from orbitdeck.propagation.gauss_jackson import DEFAULT_CORRECTOR as GJ_DEFAULT_CORRECTOR
+from orbitdeck.propagation.gauss_jackson import DEFAULT_STEP_S as GJ_DEFAULT_STEP_S  # why these: that module
 
 MU_FOR_VALIDATION = 4902.801056  # LP165P GM; the runner uses the chosen field's own GM
 # A Cartesian initial state is bounded like the elements (a_km <= 100,000 km, so no bound orbit
@@ -129,7 +131,6 @@ class Perturbations(StrictModel):
 
 # Gauss-Jackson's fixed step: bounds, and the steps per revolution of the initial orbit it needs to
 # stay accurate (8th order; 20 days of LP165P 25x25: 30 s = 236 steps per revolution -> 5 mm).
-GJ_DEFAULT_STEP_S = {"pec": 20.0, "pece": 30.0}  # propagation/gauss_jackson.py: why these
 GJ_MIN_STEP_S = 0.5
 GJ_MAX_STEP_S = 600.0
 GJ_MIN_STEPS_PER_REV = 60
@@ -184,7 +185,7 @@ class Integrator(StrictModel):
         return self
 
     def gauss_jackson_corrector(self) -> str:
-        return "pec" if self.corrector is None else self.corrector
+        return GJ_DEFAULT_CORRECTOR if self.corrector is None else self.corrector
 
     def gauss_jackson_step_s(self) -> float:
         return GJ_DEFAULT_STEP_S[self.gauss_jackson_corrector()] if self.step_s is None else self.step_s
