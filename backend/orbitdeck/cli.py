@@ -13,6 +13,7 @@ from pathlib import Path
 os.environ.setdefault("PYDANTIC_DISABLE_PLUGINS", "__all__")
 
 from orbitdeck.jobs.specs import SpecError, parse_spec  # noqa: E402
+from orbitdeck.jobs.specs.common import set_path  # noqa: E402
 from orbitdeck.reports import REPORTS
 
 
@@ -76,30 +77,8 @@ def _set_value(text: str):
 
 
 def _set_path(spec: dict, path: str, value) -> None:
-    """Set spec[a][b]... = value for PATH a.b...; an integer key indexes a list (r_km.0), missing objects are created."""
-    keys = path.split(".")
-    node = spec
-    for depth, k in enumerate(keys):
-        last = depth == len(keys) - 1
-        where = ".".join(keys[: depth + 1])
-        if isinstance(node, list):
-            try:
-                i = int(k)
-                node[i]  # noqa: B018 - bounds check
-            except (ValueError, IndexError):
-                raise SpecError.single(where, value, f"{'.'.join(keys[:depth]) or '(spec)'} is a list of "
-                                                      f"{len(node)}: give an index 0..{len(node) - 1}") from None
-            if last:
-                node[i] = value
-            else:
-                node = node[i]
-        elif isinstance(node, dict):
-            if last:
-                node[k] = value
-            else:
-                node = node.setdefault(k, {})
-        else:
-            raise SpecError.single(where, value, f"{'.'.join(keys[:depth])} is a {type(node).__name__}, not an object or list")
+    """``--set PATH=VALUE``: ``specs.common.set_path``, refused at the part of the path reached."""
+    set_path(spec, path, value)
 
 
 def _cmd_presets(args) -> int:

@@ -19,6 +19,7 @@ from pydantic import Field, model_validator
 
 from orbitdeck.jobs.specs import SpecError, parse_spec
 from orbitdeck.jobs.specs.common import StrictModel, validate_object
+from orbitdeck.jobs.specs.common import set_path as common_set_path
 
 _SKIP_SUMMARY = {"spec", "units", "stats", "code_version", "kind", "status", "plots"}
 
@@ -78,25 +79,8 @@ def parse_sweep(data: Any) -> SweepRequest:
 
 
 def set_path(spec: dict, path: str, value: Any) -> None:
-    """Set ``a.b.c`` (list items by number, ``r_km.0``) in a nested dict, creating dicts as needed."""
-    keys = path.split(".")
-    if not all(keys):
-        raise SpecError.single("path", path, "a dotted path of field names such as controller.weights.w3")
-    node: Any = spec
-    for depth, key in enumerate(keys):
-        last = depth == len(keys) - 1
-        if isinstance(node, list):
-            if not key.isdigit() or int(key) >= len(node):
-                raise SpecError.single("path", path, f"{'.'.join(keys[:depth]) or '(spec)'} is a list; use an index 0..{len(node) - 1}")
-            key = int(key)
-        elif not isinstance(node, dict):
-            raise SpecError.single("path", path, f"{'.'.join(keys[:depth])} is not an object")
-        if last:
-            node[key] = value
-        else:
-            if isinstance(node, dict) and node.get(key) is None:
-                node[key] = {}
-            node = node[key]
+    """``specs.common.set_path`` with its refusals at the request's ``path`` field."""
+    common_set_path(spec, path, value, loc="path")
 
 
 def expand(request: SweepRequest) -> list[tuple[dict[str, Any], Any]]:

@@ -236,3 +236,32 @@ def validate_object(data: Any, loc: str, what: str, validate, discriminators: tu
         return validate(data)
     except ValidationError as exc:
         raise spec_error_from_validation(exc, discriminators=discriminators) from None
+
+
+def set_path(spec: dict, path: str, value: Any, loc: str | None = None) -> None:
+    """``spec[a][b]… = value`` for the dotted ``path`` (a number indexes a list: ``r_km.0``), creating missing
+    objects. A path that cannot be set raises SpecError at ``loc`` (naming the path) or, without it, at the part
+    of the path reached (naming the value): the CLI's ``--set`` and the sweep, trade and design paths."""
+    keys = path.split(".")
+
+    def refuse(depth: int, msg: str):
+        where = ".".join(keys[: depth + 1])
+        raise SpecError.single(loc, path, msg) if loc else SpecError.single(where, value, msg)
+
+    if not all(keys):
+        refuse(len(keys) - 1, "a dotted path of field names such as controller.weights.w3")
+    node: Any = spec
+    for depth, key in enumerate(keys):
+        parent = ".".join(keys[:depth]) or "(spec)"
+        if isinstance(node, list):
+            if not key.isdigit() or int(key) >= len(node):
+                refuse(depth, f"{parent} is a list of {len(node)}: give an index 0..{len(node) - 1}")
+            key = int(key)
+        elif not isinstance(node, dict):
+            refuse(depth, f"{parent} is a {type(node).__name__}, not an object or list")
+        if depth == len(keys) - 1:
+            node[key] = value
+        else:
+            if isinstance(node, dict) and node.get(key) is None:
+                node[key] = {}
+            node = node[key]
